@@ -83,23 +83,44 @@ void BM_WholebodyWarm(benchmark::State& state) {
   const int M = static_cast<int>(c.targets.samples.size());
   std::vector<double> ms;
   int ok = 0, calls = 0;
+  double build = 0, solve = 0, measure = 0, retime = 0, iterations = 0, factorizations = 0,
+         worst_pos = 0, worst_ang = 0;
   for (auto _ : state) {
     const int j = M / 5 + static_cast<int>(rng() % (M / 3));
     const grounding::RetargetResult r =
         grounding::Retarget(c.targets, c.targets.samples[j].s, {shift(rng), shift(rng)});
     const auto t0 = std::chrono::steady_clock::now();
-    const wholebody::InvocationPlan p =
-        wholebody::Replan(c.model, source, r.targets, c.scene, source.problem.first_transport + j);
+    wholebody::SolveOptions o;
+    if (const char* cap = std::getenv("SAKI_REPLAN_ITERATIONS"))
+      o.replan_iterations = std::atoi(cap);
+    const wholebody::InvocationPlan p = wholebody::Replan(c.model, source, r.targets, c.scene,
+                                                          source.problem.first_transport + j, o);
+    worst_pos = std::max(worst_pos, p.summary.max_position_error);
+    worst_ang = std::max(worst_ang, p.summary.max_angle_error);
     ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     ok += p.summary.status == wholebody::Status::kOk;
     ++calls;
+    build += p.summary.build_seconds;
+    solve += p.summary.solve_seconds;
+    measure += p.summary.measure_seconds;
+    retime += p.summary.retime_seconds;
+    iterations += p.summary.iterations;
+    factorizations += p.summary.factorizations;
     benchmark::DoNotOptimize(p.z.data());
   }
   std::sort(ms.begin(), ms.end());
   state.counters["p99_ms"] =
       ms[std::min(ms.size() - 1, static_cast<std::size_t>(0.99 * ms.size()))];
   state.counters["ok_fraction"] = static_cast<double>(ok) / calls;
+  state.counters["iterations"] = iterations / calls;
+  state.counters["factorizations"] = factorizations / calls;
+  state.counters["worst_pos"] = worst_pos;
+  state.counters["worst_ang"] = worst_ang;
+  state.counters["build_ms"] = 1e3 * build / calls;
+  state.counters["solve_ms"] = 1e3 * solve / calls;
+  state.counters["measure_ms"] = 1e3 * measure / calls;
+  state.counters["retime_ms"] = 1e3 * retime / calls;
 }
 BENCHMARK(BM_WholebodyWarm)->Unit(benchmark::kMillisecond)->Iterations(100);
 
@@ -130,10 +151,13 @@ void BM_Retime200x17(benchmark::State& state) {
   }
   const Eigen::VectorXd vmax = Eigen::VectorXd::Constant(17, 1.0);
   const Eigen::VectorXd amax = Eigen::VectorXd::Constant(17, 2.0);
+  int passes = 0;
   for (auto _ : state) {
     const wholebody::RetimeResult r = wholebody::Retime(q, vmax, amax, Eigen::VectorXd::Zero(17));
+    passes = r.repair_passes;
     benchmark::DoNotOptimize(r.t.data());
   }
+  state.counters["repair_passes"] = passes;
 }
 BENCHMARK(BM_Retime200x17)->Unit(benchmark::kMillisecond);
 

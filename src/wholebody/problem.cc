@@ -324,7 +324,8 @@ double Evaluator::Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* 
   auto add_cost = [&](Term term, double squared) {
     (*per_term)[static_cast<int>(term)] += 0.5 * squared;
   };
-  for (int k = 0; k < K; ++k) {
+  // Samples before F − 2 enter no evaluated term (the widest reach back is two samples).
+  for (int k = std::max(0, P.fixed_prefix - 2); k < K; ++k) {
     for (int i = 0; i < n; ++i) z_[k][P.dofs[i]] = x[k * n + i];
   }
   // Compact frame Jacobian columns → variable columns of one sample (m × n block in Jr_).
@@ -575,8 +576,9 @@ double Evaluator::Evaluate(const Eigen::VectorXd& x, std::array<double, kTermCou
     CostSink sink;
     return Run(x, per_term, sink);
   }
-  for (Eigen::MatrixXd& b : *H) b.setZero();
-  g->setZero();
+  const int F = problem_.fixed_prefix, n = problem_.n();
+  for (std::size_t b = 3 * static_cast<std::size_t>(F); b < H->size(); ++b) (*H)[b].setZero();
+  g->tail(g->size() - F * n).setZero();
   NormalSink sink{H, g, problem_.n(), problem_.fixed_prefix};
   return Run(x, per_term, sink);
 }

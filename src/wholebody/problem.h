@@ -137,7 +137,9 @@ class Evaluator {
 
   /// Cost ½‖r(x)‖² at the variables `x` (K·n, sample-major) and its split by term. Terms that
   /// involve only fixed samples are constants and are left out. With `H`
-  /// and `g` (sizes from BandedStorage), also accumulates JᵀJ (lower blocks) and Jᵀr.
+  /// and `g` (sizes from BandedStorage), also accumulates JᵀJ (lower blocks) and Jᵀr — over the
+  /// free samples only: the blocks of the fixed prefix's columns and its entries of g are neither
+  /// written nor cleared.
   double Evaluate(const Eigen::VectorXd& x, std::array<double, kTermCount>* per_term,
                   std::vector<Eigen::MatrixXd>* H = nullptr, Eigen::VectorXd* g = nullptr);
 

@@ -90,27 +90,49 @@ struct Grid {
   std::vector<double> du;
 };
 
-// The acceleration interval [lo, hi] of s̈ at speed² x under |d a + c x| ≤ amax; also the
-// velocity cap folded in by the caller.
-void AccelerationInterval(const VectorXd& d, const VectorXd& c, const VectorXd& c2,
-                          const VectorXd& amax, double x, double* lo, double* hi) {
+// The joint acceleration limits of each grid point as bounds on the path acceleration s̈, linear
+// in x = ṡ²: a coordinate j with a nonzero tangent d_j bounds s̈ to [−α + β x, α + β x] with
+// α = amax_j/|d_j|, β = −c_j/d_j (one pair of lines for each one-sided second derivative c_j);
+// a coordinate with a zero tangent bounds x itself: |c_j| x ≤ amax_j.
+struct Constraints {
+  Constraints(const Grid& g, const VectorXd& amax) {
+    const int N = static_cast<int>(g.d.size());
+    begin.reserve(N + 1);
+    x_limit.assign(N, std::numeric_limits<double>::infinity());
+    for (int i = 0; i < N; ++i) {
+      begin.push_back(static_cast<int>(alpha.size()));
+      const VectorXd &d = g.d[i], &c = g.c[i], &c2 = g.c2[i];
+      for (int j = 0; j < d.size(); ++j) {
+        for (const double cj : {c[j], c2[j]}) {
+          if (std::abs(d[j]) < 1e-12) {
+            if (cj != 0) x_limit[i] = std::min(x_limit[i], amax[j] / std::abs(cj));
+            continue;
+          }
+          alpha.push_back(amax[j] / std::abs(d[j]));
+          beta.push_back(-cj / d[j]);
+        }
+      }
+    }
+    begin.push_back(static_cast<int>(alpha.size()));
+  }
+  std::vector<int> begin;  // per point, its first line; begin[i + 1] ends it
+  std::vector<double> alpha, beta;
+  std::vector<double> x_limit;  // per point
+};
+
+// The acceleration interval [lo, hi] of s̈ at grid point i and speed² x (lo > hi: infeasible).
+void AccelerationInterval(const Constraints& k, int i, double x, double* lo, double* hi) {
   *lo = -std::numeric_limits<double>::infinity();
   *hi = std::numeric_limits<double>::infinity();
-  for (int j = 0; j < d.size(); ++j) {
-    for (const double cj : {c[j], c2[j]}) {
-      if (std::abs(d[j]) < 1e-12) {
-        if (std::abs(cj * x) > amax[j]) {
-          *lo = 1;
-          *hi = 0;  // infeasible
-          return;
-        }
-        continue;
-      }
-      double a = (-amax[j] - cj * x) / d[j], b = (amax[j] - cj * x) / d[j];
-      if (a > b) std::swap(a, b);
-      *lo = std::max(*lo, a);
-      *hi = std::min(*hi, b);
-    }
+  if (x > k.x_limit[i]) {
+    *lo = 1;
+    *hi = 0;
+    return;
+  }
+  for (int m = k.begin[i]; m < k.begin[i + 1]; ++m) {
+    const double bx = k.beta[m] * x;
+    *lo = std::max(*lo, bx - k.alpha[m]);
+    *hi = std::min(*hi, bx + k.alpha[m]);
   }
 }
 
@@ -131,28 +153,18 @@ double VelocityCap(const VectorXd& d, const VectorXd& c, const VectorXd& c2, con
 // each bound linear in x. U − L is concave and piecewise linear, so Newton's method from the
 // right (x = cap) walks down its pieces to the root in a few steps, each one pass over the
 // joints; its tangent lies above it, so every iterate stays at or right of the root.
-double LargestControllable(const VectorXd& d, const VectorXd& c, const VectorXd& c2,
-                           const VectorXd& amax, double h, double next, double cap) {
+double LargestControllable(const Constraints& k, int i, double h, double next, double cap) {
   // f(x) = U(x) − L(x) and its slope on the active pieces.
+  const double inv_2h = 1 / (2 * h);
   auto evaluate = [&](double x, double* slope) {
-    double L = -x / (2 * h), Ls = -1 / (2 * h);
-    double U = (next - x) / (2 * h), Us = -1 / (2 * h);
-    for (int j = 0; j < d.size(); ++j) {
-      for (const double cj : {c[j], c2[j]}) {
-        if (std::abs(d[j]) < 1e-12) {
-          if (std::abs(cj * x) > amax[j]) return -std::numeric_limits<double>::infinity();
-          continue;
-        }
-        // −amax ≤ d a + cj x ≤ amax
-        double lo = (-amax[j] - cj * x) / d[j], lo_s = -cj / d[j];
-        double hi = (amax[j] - cj * x) / d[j], hi_s = -cj / d[j];
-        if (d[j] < 0) {
-          std::swap(lo, hi);
-          std::swap(lo_s, hi_s);
-        }
-        if (lo > L) L = lo, Ls = lo_s;
-        if (hi < U) U = hi, Us = hi_s;
-      }
+    if (x > k.x_limit[i]) return -std::numeric_limits<double>::infinity();
+    double L = -x * inv_2h, Ls = -inv_2h;
+    double U = (next - x) * inv_2h, Us = -inv_2h;
+    for (int m = k.begin[i]; m < k.begin[i + 1]; ++m) {
+      const double bx = k.beta[m] * x;
+      const double lo = bx - k.alpha[m], hi = bx + k.alpha[m];
+      if (lo > L) L = lo, Ls = k.beta[m];
+      if (hi < U) U = hi, Us = k.beta[m];
     }
     *slope = Us - Ls;
     return U - L;
@@ -180,40 +192,78 @@ double LargestControllable(const VectorXd& d, const VectorXd& c, const VectorXd&
   return a;
 }
 
-std::vector<double> Toppra(const Grid& g, const VectorXd& vmax, const VectorXd& amax, double x0,
-                           const std::vector<double>* extra_cap = nullptr) {
-  const int N = static_cast<int>(g.d.size());
-  std::vector<double> cap(N), reach(N);
-  for (int i = 0; i < N; ++i) {
+// TOPP-RA's two passes over a grid under per-point speed² caps. The passes' results are kept, so
+// that after a few caps are lowered only the part of each pass that the change reaches is run
+// again (same inputs, same arithmetic: the result equals a full run bit for bit).
+class Toppra {
+ public:
+  Toppra(const Grid& g, const VectorXd& amax, double x0, std::vector<double> cap)
+      : g_(g), constraints_(g, amax), x0_(x0), cap_(std::move(cap)) {
+    const int N = static_cast<int>(g_.d.size());
+    reach_.assign(N, std::numeric_limits<double>::quiet_NaN());
+    x_.assign(N, std::numeric_limits<double>::quiet_NaN());
+    reach_[N - 1] = 0;
+    Run(0, N - 1);
+  }
+
+  // Lowers cap[i] to `value` (the caller then calls Update with the range it changed).
+  void LowerCap(int i, double value) { cap_[i] = std::min(cap_[i], value); }
+  const std::vector<double>& cap() const { return cap_; }
+  const Constraints& constraints() const { return constraints_; }
+  // Speed² per grid point.
+  const std::vector<double>& x() const { return x_; }
+
+  // Re-runs the passes after caps in [lo, hi] changed.
+  void Run(int lo, int hi) {
+    const int N = static_cast<int>(g_.d.size());
+    // Backward: the largest speed² at i from which the end can still be reached at rest. Below
+    // `lo` an unchanged value means everything below is unchanged too.
+    int r_lo = N, r_hi = -1;
+    for (int i = std::min(hi, N - 2); i >= 0; --i) {
+      const double h = g_.du[i];
+      const double r =
+          h <= 0 ? 0.0 : LargestControllable(constraints_, i, h, reach_[i + 1], cap_[i]);
+      if (!(r == reach_[i])) {
+        reach_[i] = r;
+        r_lo = i;
+        r_hi = std::max(r_hi, i);
+      } else if (i < lo) {
+        break;
+      }
+    }
+    if (r_hi < 0) return;
+    // Forward: as fast as the controllable set allows, from the first changed point on; past the
+    // last changed one an unchanged value ends it.
+    if (r_lo == 0) x_[0] = std::clamp(x0_, 0.0, reach_[0]);
+    for (int i = std::max(0, r_lo - 1); i + 1 < N; ++i) {
+      const double h = g_.du[i];
+      double next = 0;
+      if (h > 0) {
+        double a_lo, a_hi;
+        AccelerationInterval(constraints_, i, x_[i], &a_lo, &a_hi);
+        double a = std::min(a_hi, (reach_[i + 1] - x_[i]) / (2 * h));
+        if (!(a >= a_lo)) a = std::max(a_lo, (0.0 - x_[i]) / (2 * h));  // numerical corner
+        next = std::clamp(x_[i] + 2 * h * a, 0.0, reach_[i + 1]);
+      }
+      if (next == x_[i + 1] && i + 1 > r_hi) break;
+      x_[i + 1] = next;
+    }
+  }
+
+ private:
+  const Grid& g_;
+  const Constraints constraints_;
+  double x0_;
+  std::vector<double> cap_, reach_, x_;
+};
+
+// Speed² caps per grid point from the velocity limits (and the acceleration limits where the
+// tangent vanishes).
+std::vector<double> VelocityCaps(const Grid& g, const VectorXd& vmax, const VectorXd& amax) {
+  std::vector<double> cap(g.d.size());
+  for (std::size_t i = 0; i < cap.size(); ++i)
     cap[i] = VelocityCap(g.d[i], g.c[i], g.c2[i], vmax, amax);
-    if (extra_cap) cap[i] = std::min(cap[i], (*extra_cap)[i]);
-  }
-  // Backward: the largest x at i from which the end can still be reached at rest.
-  reach[N - 1] = 0;
-  for (int i = N - 2; i >= 0; --i) {
-    const double h = g.du[i];
-    if (h <= 0) {
-      reach[i] = 0;
-      continue;
-    }
-    reach[i] = LargestControllable(g.d[i], g.c[i], g.c2[i], amax, h, reach[i + 1], cap[i]);
-  }
-  // Forward: as fast as the controllable set allows.
-  std::vector<double> x(N, 0.0);
-  x[0] = std::clamp(x0, 0.0, reach[0]);
-  for (int i = 0; i + 1 < N; ++i) {
-    const double h = g.du[i];
-    if (h <= 0) {
-      x[i + 1] = 0;
-      continue;
-    }
-    double lo, hi;
-    AccelerationInterval(g.d[i], g.c[i], g.c2[i], amax, x[i], &lo, &hi);
-    double a = std::min(hi, (reach[i + 1] - x[i]) / (2 * h));
-    if (!(a >= lo)) a = std::max(lo, (0.0 - x[i]) / (2 * h));  // numerical corner: stay feasible
-    x[i + 1] = std::clamp(x[i] + 2 * h * a, 0.0, reach[i + 1]);
-  }
-  return x;
+  return cap;
 }
 
 // Time over a grid step of length du from speed² x0 to x1: constant path acceleration, or, when
@@ -236,16 +286,17 @@ double SegmentTime(double du, double x0, double x1, double a_lim, double cap) {
   return ramped < 0.5 * constant ? ramped : constant;
 }
 
-// Hermite segment extremes for coordinate j: the largest |velocity| and |acceleration|.
-void SegmentExtremes(double q0, double q1, double v0, double v1, double h, double* vpeak,
+// Hermite segment extremes for one coordinate over a segment of duration 1/inv_h: the largest
+// |velocity| (at the ends or the interior extremum) and |acceleration| (at the ends: a cubic's
+// acceleration is linear).
+void SegmentExtremes(double q0, double q1, double v0, double v1, double inv_h, double* vpeak,
                      double* apeak) {
-  const double delta = q1 - q0;
-  const double a0 = (6 * delta - 4 * v0 * h - 2 * v1 * h) / (h * h);
-  const double a1 = (-6 * delta + 2 * v0 * h + 4 * v1 * h) / (h * h);
+  const double delta = (q1 - q0) * inv_h;  // mean velocity
+  const double a0 = (6 * delta - 4 * v0 - 2 * v1) * inv_h;
+  const double a1 = (-6 * delta + 2 * v0 + 4 * v1) * inv_h;
   *apeak = std::max(std::abs(a0), std::abs(a1));
-  // v(τ) = C + B τ + A τ², τ ∈ [0, 1].
-  const double A = (-6 * delta + 3 * h * (v0 + v1)) / h,
-               B = (6 * delta - 4 * h * v0 - 2 * h * v1) / h;
+  // v(τ) = v0 + B τ + A τ², τ ∈ [0, 1].
+  const double A = -6 * delta + 3 * (v0 + v1), B = 6 * delta - 4 * v0 - 2 * v1;
   double v = std::max(std::abs(v0), std::abs(v1));
   if (std::abs(A) > 1e-300) {
     const double tau = -B / (2 * A);
@@ -269,21 +320,24 @@ RetimeResult Retime(const std::vector<VectorXd>& q, const VectorXd& vmax, const 
   if (path.d[0].squaredNorm() > 0 && v_start.squaredNorm() > 0) {
     x0 = std::pow(std::max(0.0, v_start.dot(path.d[0]) / path.d[0].squaredNorm()), 2);
   }
-  std::vector<double> caps(N, std::numeric_limits<double>::infinity());
+  Toppra toppra(grid, aplan, x0, VelocityCaps(grid, vplan, aplan));
+  // Per segment: the acceleration a ramp may use and the speed² cap of its two ends (fixed by
+  // the path; the repair's caps only lower the profile).
+  std::vector<double> ramp_acceleration(N - 1), ramp_cap(N - 1);
+  for (int i = 0; i + 1 < N; ++i) {
+    double lo;
+    AccelerationInterval(toppra.constraints(), i, 0.0, &lo, &ramp_acceleration[i]);
+    ramp_cap[i] = std::min(toppra.cap()[i], toppra.cap()[i + 1]);
+  }
   RetimeResult out;
   std::vector<double> h(N - 1);
+  out.velocity.assign(N, VectorXd::Zero(D));
   auto build = [&](const std::vector<double>& x) {
-    out.velocity.resize(N);
     for (int i = 0; i < N; ++i) out.velocity[i] = std::sqrt(x[i]) * path.d[i];
     out.velocity[0] = v_start;
     out.velocity[N - 1].setZero();
     for (int i = 0; i + 1 < N; ++i) {
-      double lo, hi;
-      AccelerationInterval(path.d[i], path.dd[i], path.dd2[i], aplan, 0.0, &lo, &hi);
-      h[i] = SegmentTime(
-          path.du[i], x[i], x[i + 1], hi,
-          std::min(VelocityCap(path.d[i], path.dd[i], path.dd2[i], vplan, aplan),
-                   VelocityCap(path.d[i + 1], path.dd[i + 1], path.dd2[i + 1], vplan, aplan)));
+      h[i] = SegmentTime(path.du[i], x[i], x[i + 1], ramp_acceleration[i], ramp_cap[i]);
       if (path.du[i] <= 0) {  // a pause: at rest at both ends (the start keeps its velocity)
         if (i > 0) out.velocity[i].setZero();
         out.velocity[i + 1].setZero();
@@ -293,15 +347,22 @@ RetimeResult Retime(const std::vector<VectorXd>& q, const VectorXd& vmax, const 
   // Largest limit ratio of segment i (1 = at a limit); acceleration ratios as square roots, the
   // factor by which time would have to stretch.
   const double safety = 1.0 - 1e-10;
+  VectorXd inv_v(D), inv_a(D);
+  for (int j = 0; j < D; ++j) {
+    inv_v[j] = 1.0 / (vmax[j] * safety);
+    inv_a[j] = 1.0 / (amax[j] * safety);
+  }
   auto segment_ratio = [&](int i) {
-    double ratio = 0;
+    const double inv_h = 1.0 / h[i];
+    const VectorXd &q0 = q[i], &q1 = q[i + 1], &v0 = out.velocity[i], &v1 = out.velocity[i + 1];
+    double v_ratio = 0, a_ratio = 0;
     for (int j = 0; j < D; ++j) {
       double vp, ap;
-      SegmentExtremes(q[i][j], q[i + 1][j], out.velocity[i][j], out.velocity[i + 1][j], h[i], &vp,
-                      &ap);
-      ratio = std::max({ratio, vp / (vmax[j] * safety), std::sqrt(ap / (amax[j] * safety))});
+      SegmentExtremes(q0[j], q1[j], v0[j], v1[j], inv_h, &vp, &ap);
+      v_ratio = std::max(v_ratio, vp * inv_v[j]);
+      a_ratio = std::max(a_ratio, ap * inv_a[j]);
     }
-    return ratio;
+    return std::max(v_ratio, std::sqrt(a_ratio));
   };
   // 1. Profile; where a Hermite segment still exceeds a limit (the path's curvature between
   //    knots), cap the speed at its knots and plan again.
@@ -309,23 +370,25 @@ RetimeResult Retime(const std::vector<VectorXd>& q, const VectorXd& vmax, const 
   //    deviates from the path's direction), stretch the segment's time instead.
   std::vector<double> stretch(N - 1, 1.0), previous(N - 1, std::numeric_limits<double>::infinity());
   for (int round = 0;; ++round) {
-    const std::vector<double> x = Toppra(grid, vplan, aplan, x0, &caps);
+    const std::vector<double>& x = toppra.x();
     build(x);
     for (int i = 0; i + 1 < N; ++i) h[i] *= stretch[i];
-    bool any = false;
+    int lo = N, hi = -1;
     for (int i = 1; i + 1 < N; ++i) {
       const double ratio = segment_ratio(i);
       if (ratio <= 1.0) {
         previous[i] = std::numeric_limits<double>::infinity();
         continue;
       }
-      any = true;
       if (ratio > 0.95 * previous[i]) stretch[i] *= ratio * 1.01;
       const double f = ratio * ratio * 1.01;  // speed² scales the curvature part
-      for (int k : {i, i + 1}) caps[k] = std::min(caps[k], x[k] / f);
+      for (int k : {i, i + 1}) toppra.LowerCap(k, x[k] / f);
+      lo = std::min(lo, i);
+      hi = std::max(hi, i + 1);
       previous[i] = ratio;
     }
-    if (!any || round == 30) break;
+    if (hi < 0 || round == 30) break;
+    toppra.Run(lo, hi);
     ++out.repair_passes;
   }
   // 2. The first segment starts at the given velocity: stretch it until it is within limits.
@@ -383,11 +446,12 @@ double TimeOptimalDuration(const std::vector<VectorXd>& q, const VectorXd& vmax,
   if (path.d[0].squaredNorm() > 0 && v_start.squaredNorm() > 0) {
     x0 = std::pow(std::max(0.0, v_start.dot(path.d[0]) / path.d[0].squaredNorm()), 2);
   }
-  const std::vector<double> x = Toppra(grid, vmax, amax, x0);
+  const Toppra toppra(grid, amax, x0, VelocityCaps(grid, vmax, amax));
+  const std::vector<double>& x = toppra.x();
   double T = 0;
   for (std::size_t i = 0; i + 1 < x.size(); ++i) {
     double lo, hi;
-    AccelerationInterval(grid.d[i], grid.c[i], grid.c2[i], amax, 0.0, &lo, &hi);
+    AccelerationInterval(toppra.constraints(), static_cast<int>(i), 0.0, &lo, &hi);
     const double cap =
         std::min(VelocityCap(grid.d[i], grid.c[i], grid.c2[i], vmax, amax),
                  VelocityCap(grid.d[i + 1], grid.c[i + 1], grid.c2[i + 1], vmax, amax));

@@ -85,10 +85,10 @@ void SolveRightLowerTransposed(const MatrixXd& L, MatrixXd& S) {
 
 }  // namespace
 
-bool BandedCholesky::Factor(std::vector<MatrixXd>* blocks) {
+bool BandedCholesky::Factor(std::vector<MatrixXd>* blocks, int first) {
   std::vector<MatrixXd>& B = *blocks;
   auto at = [&](int i, int j) -> MatrixXd& { return B[Evaluator::BlockIndex(i, j)]; };
-  for (int k = 0; k < K_; ++k) {
+  for (int k = first; k < K_; ++k) {
     MatrixXd& D = at(k, k);
     if (k >= 1) SubtractLowerAAt(D, at(k, k - 1));
     if (k >= 2) SubtractLowerAAt(D, at(k, k - 2));
@@ -104,13 +104,13 @@ bool BandedCholesky::Factor(std::vector<MatrixXd>* blocks) {
   return true;
 }
 
-void BandedCholesky::Solve(const std::vector<MatrixXd>& B, VectorXd* b) const {
+void BandedCholesky::Solve(const std::vector<MatrixXd>& B, VectorXd* b, int first) const {
   auto at = [&](int i, int j) -> const MatrixXd& { return B[Evaluator::BlockIndex(i, j)]; };
   VectorXd& x = *b;
   const int n = n_;
-  for (int k = 0; k < K_; ++k) {  // forward: L y = b
+  for (int k = first; k < K_; ++k) {  // forward: L y = b
     double* y = x.data() + k * n;
-    for (int d = 1; d <= 2 && k - d >= 0; ++d) {
+    for (int d = 1; d <= 2 && k - d >= first; ++d) {
       const MatrixXd& A = at(k, k - d);
       const double* v = x.data() + (k - d) * n;
       for (int c = 0; c < n; ++c) {
@@ -124,7 +124,7 @@ void BandedCholesky::Solve(const std::vector<MatrixXd>& B, VectorXd* b) const {
       y[i] = sum / L(i, i);
     }
   }
-  for (int k = K_ - 1; k >= 0; --k) {  // backward: Lᵀ x = y
+  for (int k = K_ - 1; k >= first; --k) {  // backward: Lᵀ x = y
     double* v = x.data() + k * n;
     for (int d = 1; d <= 2 && k + d < K_; ++d) {
       const MatrixXd& A = at(k + d, k);
@@ -173,14 +173,24 @@ BandedSolver::BandedSolver(const Problem& problem)
 
 void BandedSolver::Multiply(const VectorXd& p, VectorXd* out) const {
   auto at = [&](int i, int j) -> const MatrixXd& { return H_[Evaluator::BlockIndex(i, j)]; };
-  for (int k = 0; k < K_; ++k) {
+  out->head(fixed_ * n_).setZero();
+  for (int k = fixed_; k < K_; ++k) {
     auto o = out->segment(k * n_, n_);
     o.noalias() = at(k, k).selfadjointView<Eigen::Lower>() * p.segment(k * n_, n_);
     for (int d = 1; d <= 2; ++d) {
-      if (k - d >= 0) o.noalias() += at(k, k - d) * p.segment((k - d) * n_, n_);
+      if (k - d >= fixed_) o.noalias() += at(k, k - d) * p.segment((k - d) * n_, n_);
       if (k + d < K_) o.noalias() += at(k + d, k).transpose() * p.segment((k + d) * n_, n_);
     }
   }
+}
+
+void BandedSolver::LoadColumn(int k, double lambda) {
+  for (int d = 0; d <= 2 && k + d < K_; ++d) {
+    const int b = Evaluator::BlockIndex(k + d, k);
+    L_[b] = H_[b];
+  }
+  MatrixXd& D = L_[Evaluator::BlockIndex(k, k)];
+  for (int i = 0; i < n_; ++i) D(i, i) += lambda * std::max(D(i, i), 1e-9);
 }
 
 bool BandedSolver::ComputeStep(const VectorXd& x, double lambda, int* factorizations) {
@@ -195,14 +205,21 @@ bool BandedSolver::ComputeStep(const VectorXd& x, double lambda, int* factorizat
     held_[j] = active_[j];
     fixed_step_[j] = 0;
   }
+  // The fixed prefix is decoupled from the free samples (its variables are held): the factor
+  // starts at the first free sample, whose couplings to the prefix are zero.
+  for (int k = std::max(fixed_, 1); k < std::min(fixed_ + 2, K_); ++k) {
+    if (k - 1 < fixed_) at(L_, k, k - 1).setZero();
+    if (k - 2 >= 0 && k - 2 < fixed_) at(L_, k, k - 2).setZero();
+  }
+  // After a round that put new variables on bounds, only the factor's columns from the first
+  // sample with a new hold are recomputed: holding variable i of sample k zeroes row i of the
+  // factor's blocks left of column k (right-multiplication by L⁻ᵀ keeps a zero row zero), and
+  // leaves the columns before k − 2 as they were.
+  int first = fixed_;
   constexpr int kRounds = 4;
   for (int round = 0; round < kRounds; ++round) {
-    for (int b = 0; b < static_cast<int>(H_.size()); ++b) L_[b] = H_[b];
-    for (int k = 0; k < K_; ++k) {
-      MatrixXd& D = at(L_, k, k);
-      for (int i = 0; i < n_; ++i) D(i, i) += lambda * std::max(D(i, i), 1e-9);
-    }
-    for (int k = 0; k < K_; ++k) {
+    for (int k = first; k < K_; ++k) LoadColumn(k, lambda);
+    for (int k = first; k < K_; ++k) {
       for (int i = 0; i < n_; ++i) {
         if (!held_[k * n_ + i]) continue;
         MatrixXd& D = at(L_, k, k);
@@ -216,26 +233,27 @@ bool BandedSolver::ComputeStep(const VectorXd& x, double lambda, int* factorizat
       }
     }
     ++*factorizations;
-    if (!cholesky_.Factor(&L_)) return false;
+    if (!cholesky_.Factor(&L_, first)) return false;
     // Right-hand side −(g + H d) on the free variables, d the held steps (damping does not act
     // on held variables).
     Multiply(fixed_step_, &Hp_);
     for (int j = 0; j < N; ++j) step_[j] = held_[j] ? 0.0 : -(g_[j] + Hp_[j]);
-    cholesky_.Solve(L_, &step_);
-    bool hit = false;
-    for (int j = 0; j < N; ++j) {
+    cholesky_.Solve(L_, &step_, fixed_);
+    int first_hit = K_;
+    for (int j = fixed_ * n_; j < N; ++j) {
       if (held_[j]) {
         step_[j] = fixed_step_[j];
         continue;
       }
       const double target = x[j] + step_[j];
       if (target < lower_[j] || target > upper_[j]) {
-        hit = true;
+        first_hit = std::min(first_hit, j / n_);
         held_[j] = 1;
         fixed_step_[j] = (target < lower_[j] ? lower_[j] : upper_[j]) - x[j];
       }
     }
-    if (!hit) break;
+    if (first_hit == K_) break;
+    first = first_hit;
   }
   return true;
 }
@@ -304,8 +322,8 @@ SolverReport BandedSolver::Solve(VectorXd* x_inout, const SolverOptions& options
       if (rho > 1e-4 && actual > 0) {
         x.swap(x_new_);
         const double previous = cost;
-        cost = evaluator_.Evaluate(x, &per_term, &H_, &g_);
-        ++report.jacobian_evaluations;
+        cost = new_cost;
+        per_term = new_terms;
         lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
         nu = 2.0;
         accepted = true;
@@ -316,6 +334,10 @@ SolverReport BandedSolver::Solve(VectorXd* x_inout, const SolverOptions& options
         if (previous - cost < options.function_tolerance * std::max(previous, 1e-300)) {
           report.converged = true;
           report.reason = "relative cost decrease below tolerance";
+        } else if (it + 1 < options.max_iterations) {
+          // The normal equations at the new point, only when another iteration follows.
+          evaluator_.Evaluate(x, &per_term, &H_, &g_);
+          ++report.jacobian_evaluations;
         }
       } else {
         if (options.log) {

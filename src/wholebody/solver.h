@@ -19,9 +19,16 @@ class BandedCholesky {
   BandedCholesky(int K, int n);
   /// Factors `blocks` in place (they become the Cholesky factor's blocks). False if a pivot block
   /// is not positive definite.
-  bool Factor(std::vector<Eigen::MatrixXd>* blocks);
-  /// Solves (L Lᵀ) x = b in place with the factored blocks.
-  void Solve(const std::vector<Eigen::MatrixXd>& L, Eigen::VectorXd* b) const;
+  ///
+  /// With `first` > 0 only the block columns from `first` on are factored: the blocks of the two
+  /// columns before it that reach rows ≥ `first` ((first, first − 1), (first + 1, first − 1),
+  /// (first, first − 2)) must already hold the factor's values (or be zero). This refactors the
+  /// trailing part after a change confined to samples ≥ `first`, or skips a decoupled prefix.
+  bool Factor(std::vector<Eigen::MatrixXd>* blocks, int first = 0);
+  /// Solves (L Lᵀ) x = b in place with the factored blocks. With `first` > 0 the samples before
+  /// `first` are taken as decoupled from the rest (their blocks are not read) and their entries of
+  /// b are left as they are.
+  void Solve(const std::vector<Eigen::MatrixXd>& L, Eigen::VectorXd* b, int first = 0) const;
 
  private:
   int K_, n_;
@@ -69,8 +76,11 @@ class BandedSolver {
   const Eigen::VectorXd& upper() const { return upper_; }
 
  private:
-  // y = H p with the banded lower blocks of H_.
+  // y = H p with the banded lower blocks of H_, over the free samples (p is zero on the fixed
+  // prefix; y is set to zero there).
   void Multiply(const Eigen::VectorXd& p, Eigen::VectorXd* y) const;
+  // Copies H_'s blocks of column k into L_ with the damping on the diagonal block.
+  void LoadColumn(int k, double lambda);
   // The damped step into step_ with the active variables held; false if not positive definite.
   bool ComputeStep(const Eigen::VectorXd& x, double lambda, int* factorizations);
 

@@ -208,18 +208,35 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
   summary->max_penetration_sample = -1;
   summary->max_penetration_what.clear();
   if (P.obstacles.empty()) return;
-  core::SE3 X_body;
+  // The sphere bodies, posed together per sample (chains shared), and the boxes' rotations and
+  // bounding radii (a sphere farther than that from a box's centre cannot touch it).
+  std::vector<robot::FrameIndex> bodies;
+  std::vector<int> body_of(P.spheres.size());
+  for (std::size_t s = 0; s < P.spheres.size(); ++s) {
+    if (bodies.empty() || bodies.back() != P.spheres[s].body) bodies.push_back(P.spheres[s].body);
+    body_of[s] = static_cast<int>(bodies.size()) - 1;
+  }
+  std::vector<core::SE3> X_bodies(bodies.size());
+  std::vector<Eigen::Matrix3d> R_box;
+  std::vector<double> bound;
+  for (const Box& box : P.obstacles) {
+    R_box.push_back(box.pose.rotation().matrix());
+    bound.push_back(box.half_size.norm());
+  }
   // Fixed samples (the measured start) are what they are: only the planned ones count.
   for (int k = std::max(first_sample, P.fixed_prefix); k < P.K(); ++k) {
+    model.Poses(bodies, z[k], X_bodies.data());
     for (std::size_t s = 0; s < P.spheres.size(); ++s) {
       const Sphere& sphere = P.spheres[s];
-      if (s == 0 || sphere.body != P.spheres[s - 1].body) X_body = model.Pose(sphere.body, z[k]);
-      const Vector3d c = X_body * sphere.center;
-      for (const Box& box : P.obstacles) {
+      const Vector3d c = X_bodies[body_of[s]] * sphere.center;
+      for (std::size_t b = 0; b < P.obstacles.size(); ++b) {
+        const Box& box = P.obstacles[b];
         if ((box.ignore_groups >> sphere.group) & 1u) continue;
         if (k < box.first_sample || k > box.last_sample) continue;
+        if ((c - box.pose.translation()).norm() > bound[b] + sphere.radius) continue;
         Vector3d gradient;
-        const double depth = sphere.radius - BoxSignedDistance(box, c, &gradient);
+        const double depth = sphere.radius - BoxSignedDistance(R_box[b], box.pose.translation(),
+                                                               box.half_size, c, &gradient);
         if (depth > summary->max_penetration) {
           summary->max_penetration = depth;
           summary->max_penetration_sample = k;
@@ -369,6 +386,7 @@ InvocationPlan Replan(const robot::Model& model, const InvocationPlan& source,
                     what + ": boundary sample " + std::to_string(boundary) + " outside [0, " +
                         std::to_string(K - 2) + "]");
   InvocationPlan out;
+  auto t0 = std::chrono::steady_clock::now();
   out.problem = BuildInvocationProblem(model, targets, scene, source.z[0], source.summary.base_yaw,
                                        options.build);
   Problem& P = out.problem.problem;
@@ -381,10 +399,20 @@ InvocationPlan Replan(const robot::Model& model, const InvocationPlan& source,
   P.t = source.problem.problem.t;
   P.fixed_prefix = boundary + 1;
   P.Validate();
+  out.summary.build_seconds = Seconds(t0);
+  t0 = std::chrono::steady_clock::now();
   SolverReport report;
-  out.z = SolveProblem(out.problem, options.solver, &report);
+  SolverOptions solver = options.solver;
+  if (options.replan_iterations > 0) {
+    solver.max_iterations = std::min(solver.max_iterations, options.replan_iterations);
+  }
+  out.z = SolveProblem(out.problem, solver, &report);
+  out.summary.solve_seconds = Seconds(t0);
+  t0 = std::chrono::steady_clock::now();
   MeasureErrors(out.problem, out.z, &out.summary, boundary + 1);
   Judge(out.problem, report, options, &out.summary);
+  out.summary.measure_seconds = Seconds(t0);
+  t0 = std::chrono::steady_clock::now();
   out.summary.base_yaw = source.summary.base_yaw;
   out.summary.candidates_tried = 1;
 
@@ -421,6 +449,7 @@ InvocationPlan Replan(const robot::Model& model, const InvocationPlan& source,
     out.plan_index.push_back(pb + rest_index[i]);
   }
   plan.Validate(model.nz(), static_cast<int>(model.arms().size()));
+  out.summary.retime_seconds = Seconds(t0);
   out.summary.seconds = Seconds(started);
   return out;
 }

@@ -70,6 +70,15 @@ struct SolveOptions {
   /// Seed the path sample by sample (each sample's goals, posture, clearance and smoothness
   /// against the two before it) before the whole-path solve.
   bool sequential_seed = true;
+  /// Levenberg–Marquardt iterations a replacement plan (Replan) may take; 0: as many as
+  /// `solver.max_iterations`. A replan starts from the source plan, which met the previous
+  /// targets, so one iteration absorbs a revision of a few centimetres (the bundled can disposal
+  /// with ±4 cm destination shifts: within 2 mm and 0.017 rad, about as close as converging
+  /// fully) in bounded time. The executive's next replan starts from this one's result, so
+  /// successive replans keep improving it (a real-time iteration scheme). The result is judged
+  /// on its target errors like any solve: a revision too large for the iterations allowed ends
+  /// `not_converged`.
+  int replan_iterations = 1;
 };
 
 /// The solved path of one invocation, before and after retiming.

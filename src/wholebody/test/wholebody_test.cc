@@ -183,6 +183,41 @@ TEST(ReplanTest, KeepsTheSourcePlanUpToTheBoundaryBitForBit) {
   }
 }
 
+// A replan takes at most SolveOptions::replan_iterations; replanning again from its result (the
+// executive's next tick) improves it further, and an uncapped replan runs to convergence.
+TEST(ReplanTest, RealTimeIterationsImproveTickByTick) {
+  const robot::Model& model = Robot();
+  const Task task = Compile("s4");
+  const grounding::InvocationTargets& targets = task.targets.invocations.front();
+  const InvocationPlan source = Solve(model, targets, task.scene, model.HomeConfiguration());
+  ASSERT_EQ(source.summary.status, Status::kOk) << source.summary.message;
+  const int j_b = static_cast<int>(targets.samples.size()) / 3;
+  const grounding::RetargetResult revised =
+      grounding::Retarget(targets, targets.samples[j_b].s, Eigen::Vector2d(-0.05, 0.04));
+  const int boundary = source.problem.first_transport + j_b;
+  SolveOptions one;
+  one.replan_iterations = 1;
+  const InvocationPlan first = Replan(model, source, revised.targets, task.scene, boundary, one);
+  const InvocationPlan second = Replan(model, first, revised.targets, task.scene, boundary, one);
+  SolveOptions uncapped;
+  uncapped.replan_iterations = 0;
+  const InvocationPlan full =
+      Replan(model, source, revised.targets, task.scene, boundary, uncapped);
+  std::printf("replan cost: one iteration %.6f, two ticks %.6f, converged %.6f (%d iterations)\n",
+              first.summary.total_cost, second.summary.total_cost, full.summary.total_cost,
+              full.summary.iterations);
+  EXPECT_LE(first.summary.iterations, 1);
+  EXPECT_LE(second.summary.iterations, 1);
+  EXPECT_LT(second.summary.total_cost, first.summary.total_cost);
+  EXPECT_TRUE(full.summary.converged) << full.summary.solver_reason;
+  EXPECT_GT(full.summary.iterations, 1);
+  EXPECT_LE(full.summary.total_cost, first.summary.total_cost);
+  for (const InvocationPlan* p : {&first, &second, &full}) {
+    EXPECT_EQ(p->summary.status, Status::kOk) << p->summary.message;
+    for (int k = 0; k <= boundary; ++k) ASSERT_EQ(p->z[k], source.z[k]) << "sample " << k;
+  }
+}
+
 // Targets beyond the arm's reach are reported with the failing sample, not papered over.
 TEST(SolveTest, UnreachableTargetsNameTheSample) {
   const robot::Model& model = Robot();
