@@ -1,0 +1,258 @@
+#include "sim/task_world.h"
+
+#include <mujoco/mujoco.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <random>
+#include <sstream>
+
+#include "core/assets.h"
+#include "core/error.h"
+
+namespace saki::sim {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+class Sampler {
+ public:
+  explicit Sampler(std::uint64_t seed) : rng_(seed) {}
+  double Uniform(double lo, double hi) { return std::uniform_real_distribution<>(lo, hi)(rng_); }
+
+ private:
+  std::mt19937_64 rng_;
+};
+
+scene::Geometry Box(double x, double y, double z) {
+  scene::Geometry g;
+  g.shape = scene::Shape::kBox;
+  g.size = Eigen::Vector3d(x, y, z);
+  return g;
+}
+
+scene::Geometry Cylinder(double radius, double height) {
+  scene::Geometry g;
+  g.shape = scene::Shape::kCylinder;
+  g.size = Eigen::Vector2d(radius, height);
+  return g;
+}
+
+core::SE3 Placed(double x, double y, double z, double yaw) {
+  return core::SE3(core::SO3::RotZ(yaw), Eigen::Vector3d(x, y, z));
+}
+
+// Distance from a point to an axis-aligned rectangle of half sizes `half` in a frame at `X`.
+double DistanceToFootprint(const core::SE3& X, const Eigen::Vector2d& half,
+                           const Eigen::Vector2d& p) {
+  const Eigen::Vector3d local = X.Inverse() * Eigen::Vector3d(p.x(), p.y(), X.translation().z());
+  const Eigen::Vector2d outside(std::max(0.0, std::abs(local.x()) - half.x()),
+                                std::max(0.0, std::abs(local.y()) - half.y()));
+  return outside.norm();
+}
+
+TaskLayout MakeS4(std::uint64_t seed) {
+  Sampler rng(seed);
+  TaskLayout L;
+  L.task = "s4";
+  L.seed = seed;
+  const double table_distance = rng.Uniform(1.3, 2.0), table_bearing = rng.Uniform(-0.7, 0.7);
+  const double table_yaw = rng.Uniform(-0.4, 0.4);
+  TaskObject table{"table",
+                   "table",
+                   Box(0.8, 0.6, 0.75),
+                   Placed(table_distance * std::cos(table_bearing),
+                          table_distance * std::sin(table_bearing), 0.375, table_yaw),
+                   false,
+                   0.0,
+                   Eigen::Vector3d(0.45, 0.32, 0.2)};
+  // The can on the table half that faces the robot, 0.12 m or more inside the edges.
+  const Eigen::Vector3d to_robot_local =
+      table.pose.rotation().Inverse() * (-table.pose.translation());
+  Eigen::Vector2d can_local;
+  for (int tries = 0;; ++tries) {
+    can_local = {rng.Uniform(-0.28, 0.28), rng.Uniform(-0.18, 0.18)};
+    if (can_local.dot(to_robot_local.head<2>()) >= 0) break;
+    SAKI_THROW_UNLESS(tries < 1000, "s4 layout: no can placement found");
+  }
+  const Eigen::Vector3d can_world =
+      table.pose * Eigen::Vector3d(can_local.x(), can_local.y(), 0.375 + 0.061);
+  TaskObject can{"can",
+                 "can",
+                 Cylinder(0.033, 0.122),
+                 Placed(can_world.x(), can_world.y(), can_world.z(), rng.Uniform(-kPi, kPi)),
+                 true,
+                 0.35,
+                 Eigen::Vector3d(0.85, 0.1, 0.1)};
+  // The bin: clear of the table and of the robot's start.
+  TaskObject bin{
+      "bin", "bin", Box(0.3, 0.3, 0.4), {}, false, 0.0, Eigen::Vector3d(0.2, 0.45, 0.25)};
+  scene::Opening opening;
+  opening.X_EO = core::SE3::Translation(Eigen::Vector3d(0, 0, 0.2));
+  opening.size = Eigen::Vector2d(0.28, 0.28);
+  bin.geometry.opening = opening;
+  const double bin_radius = std::hypot(0.15, 0.15);
+  for (int tries = 0;; ++tries) {
+    const double r = rng.Uniform(1.2, 2.2), bearing = rng.Uniform(-kPi, kPi);
+    const Eigen::Vector2d p = table.pose.translation().head<2>() +
+                              r * Eigen::Vector2d(std::cos(bearing), std::sin(bearing));
+    const double yaw = rng.Uniform(-kPi / 4, kPi / 4);
+    if (DistanceToFootprint(table.pose, Eigen::Vector2d(0.4, 0.3), p) - bin_radius >= 0.4 &&
+        p.norm() - bin_radius >= 0.9) {
+      bin.pose = Placed(p.x(), p.y(), 0.2, yaw);
+      break;
+    }
+    SAKI_THROW_UNLESS(tries < 1000, "s4 layout: no bin placement found");
+  }
+  L.objects = {table, can, bin};
+  L.robot_start = Eigen::Vector3d(0, 0, rng.Uniform(-kPi, kPi));
+  return L;
+}
+
+std::string Vec(const Eigen::Vector3d& v) {
+  std::ostringstream s;
+  s.precision(9);
+  s << v.x() << " " << v.y() << " " << v.z();
+  return s.str();
+}
+
+std::string PoseAttributes(const core::SE3& X) {
+  const Eigen::Quaterniond q = X.rotation().ToQuaternion();
+  std::ostringstream s;
+  s.precision(12);
+  s << "pos=\"" << Vec(X.translation()) << "\" quat=\"" << q.w() << " " << q.x() << " " << q.y()
+    << " " << q.z() << "\"";
+  return s.str();
+}
+
+// MJCF of one object: a solid box, a cylinder, or an open container (a bottom and four walls).
+void WriteObject(std::ostream& out, const TaskObject& o) {
+  out << "    <body name=\"" << o.body << "\" " << PoseAttributes(o.pose) << ">\n";
+  if (o.free) out << "      <freejoint name=\"" << o.body << "_free\"/>\n";
+  const std::string material = "material=\"" + o.body + "_mat\"";
+  const std::string mass =
+      o.free ? " mass=\"" + std::to_string(o.mass) + "\" condim=\"4\" friction=\"1.0 0.02 0.002\""
+             : " friction=\"0.8 0.01 0.001\"";
+  const Eigen::VectorXd& s = o.geometry.size;
+  if (o.geometry.shape == scene::Shape::kCylinder) {
+    out << "      <geom name=\"" << o.body << "\" type=\"cylinder\" size=\"" << s[0] << " "
+        << s[1] / 2 << "\" " << material << mass << "/>\n";
+  } else if (o.geometry.shape == scene::Shape::kBox && o.geometry.opening) {
+    const double t = 0.01;  // wall thickness
+    const Eigen::Vector3d h = s / 2;
+    out << "      <geom name=\"" << o.body << "_bottom\" type=\"box\" size=\"" << h.x() << " "
+        << h.y() << " " << t / 2 << "\" pos=\"0 0 " << -h.z() + t / 2 << "\" " << material << mass
+        << "/>\n";
+    const double wall_z = t / 2;  // walls stand on the bottom
+    const double wall_h = h.z() - t / 2;
+    for (int side = 0; side < 4; ++side) {
+      const bool along_x = side < 2;
+      const double sign = side % 2 == 0 ? 1.0 : -1.0;
+      const Eigen::Vector3d half = along_x ? Eigen::Vector3d(h.x(), t / 2, wall_h)
+                                           : Eigen::Vector3d(t / 2, h.y() - t, wall_h);
+      const Eigen::Vector3d pos = along_x ? Eigen::Vector3d(0, sign * (h.y() - t / 2), wall_z)
+                                          : Eigen::Vector3d(sign * (h.x() - t / 2), 0, wall_z);
+      out << "      <geom name=\"" << o.body << "_wall" << side << "\" type=\"box\" size=\""
+          << Vec(half) << "\" pos=\"" << Vec(pos) << "\" " << material << mass << "/>\n";
+    }
+  } else if (o.geometry.shape == scene::Shape::kBox) {
+    out << "      <geom name=\"" << o.body << "\" type=\"box\" size=\"" << Vec(s / 2) << "\" "
+        << material << mass << "/>\n";
+  } else {
+    throw Error("task world: object " + o.body + " has an unsupported shape");
+  }
+  out << "    </body>\n";
+}
+
+}  // namespace
+
+const TaskObject& TaskLayout::object(std::string_view body) const {
+  for (const TaskObject& o : objects) {
+    if (o.body == body) return o;
+  }
+  throw Error("task layout " + task + ": no object \"" + std::string(body) + "\"");
+}
+
+std::vector<std::string> TaskNames() { return {"s4"}; }
+
+TaskLayout MakeLayout(std::string_view task, std::uint64_t seed) {
+  if (task == "s4") return MakeS4(seed);
+  std::string known;
+  for (const std::string& n : TaskNames()) known += (known.empty() ? "" : ", ") + n;
+  throw Error("unknown task world \"" + std::string(task) + "\" (known: " + known + ")");
+}
+
+std::filesystem::path WriteTaskWorld(const TaskLayout& layout, const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path robot = core::AssetPath("robots/ranger_nero.xml");
+  std::filesystem::copy_file(robot, dir / "robot.xml",
+                             std::filesystem::copy_options::overwrite_existing);
+  std::ostringstream out;
+  out << "<!-- Task world " << layout.task << ", seed " << layout.seed
+      << ": written by saki (sim::WriteTaskWorld); regenerate with the same task and seed. -->\n"
+      << "<mujoco model=\"saki_" << layout.task << "_" << layout.seed << "\">\n"
+      << "  <include file=\"robot.xml\"/>\n  <asset>\n"
+      << "    <texture name=\"floor_tex\" type=\"2d\" builtin=\"checker\" rgb1=\"0.55 0.55 0.52\" "
+         "rgb2=\"0.35 0.35 0.33\" width=\"512\" height=\"512\" mark=\"random\" random=\"0.05\" "
+         "markrgb=\"0.8 0.8 0.8\"/>\n"
+      << "    <material name=\"floor_mat\" texture=\"floor_tex\" texrepeat=\"8 8\"/>\n";
+  for (const TaskObject& o : layout.objects) {
+    const Eigen::Vector3d dark = 0.6 * o.rgb;
+    out << "    <texture name=\"" << o.body << "_tex\" type=\"2d\" builtin=\"checker\" rgb1=\""
+        << Vec(o.rgb) << "\" rgb2=\"" << Vec(dark) << "\" width=\"64\" height=\"64\"/>\n"
+        << "    <material name=\"" << o.body << "_mat\" texture=\"" << o.body
+        << "_tex\" texrepeat=\"4 4\"/>\n";
+  }
+  out << "  </asset>\n  <worldbody>\n"
+      << "    <light name=\"sun\" pos=\"2 -2 4\" dir=\"-0.4 0.4 -1\" directional=\"true\" "
+         "diffuse=\"0.7 0.7 0.7\"/>\n"
+      << "    <light name=\"fill\" pos=\"-2 2 3\" dir=\"0.4 -0.4 -1\" directional=\"true\" "
+         "diffuse=\"0.3 0.3 0.3\" castshadow=\"false\"/>\n"
+      << "    <geom name=\"floor\" type=\"plane\" size=\"20 20 0.1\" material=\"floor_mat\"/>\n";
+  for (const TaskObject& o : layout.objects) WriteObject(out, o);
+  out << "    <camera name=\"overview\" pos=\"-1.5 -3.5 3.2\" xyaxes=\"0.92 -0.39 0 0.25 0.6 "
+         "0.76\" "
+         "fovy=\"55\"/>\n  </worldbody>\n</mujoco>\n";
+  const std::filesystem::path file = dir / "world.xml";
+  std::ofstream f(file);
+  f << out.str();
+  SAKI_THROW_UNLESS(f.good(), file.string() + ": could not write the task world");
+  return file;
+}
+
+World LoadTaskWorld(const TaskLayout& layout, const std::filesystem::path& dir) {
+  World world = World::Load((dir / "world.xml").string());
+  const robot::Model& model = world.robot();
+  world.SetConfiguration(model.HomeConfiguration(
+      core::SE2(layout.robot_start.x(), layout.robot_start.y(), layout.robot_start.z())));
+  for (int arm = 0; arm < static_cast<int>(model.arms().size()); ++arm) {
+    world.SetGripper(arm, model.arms()[arm].max_opening);
+  }
+  return world;
+}
+
+TaskCheck CheckTask(const TaskLayout& layout, const World& world) {
+  TaskCheck check;
+  if (layout.task == "s4") {
+    const int can = world.BodyId("can");
+    const core::SE3 X_WB = world.BodyPose(world.BodyId("bin"));
+    const Eigen::Vector3d p = X_WB.Inverse() * world.BodyPose(can).translation();
+    const mjtNum* v = world.data()->cvel + 6 * can;  // [angular, linear] at the subtree com
+    const double speed = Eigen::Vector3d(v[3], v[4], v[5]).norm();
+    const Eigen::Vector3d inner =
+        layout.object("bin").geometry.size / 2 - Eigen::Vector3d(0.01, 0.01, 0.0);
+    const bool inside = std::abs(p.x()) < inner.x() && std::abs(p.y()) < inner.y() &&
+                        p.z() > -inner.z() && p.z() < inner.z();
+    check.success = inside && speed < 0.05;
+    std::ostringstream s;
+    s.precision(3);
+    s << "can at (" << p.x() << ", " << p.y() << ", " << p.z() << ") m in the bin frame, "
+      << (inside ? "inside" : "outside") << " the bin, speed " << speed << " m/s";
+    check.detail = s.str();
+    return check;
+  }
+  throw Error("CheckTask: no success check for task \"" + layout.task + "\"");
+}
+
+}  // namespace saki::sim

@@ -1,0 +1,73 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/se3.h"
+#include "scene/scene.h"
+#include "sim/world.h"
+
+/// Task worlds: seeded layouts of a task's objects around the robot, written as MuJoCo worlds,
+/// and the physics success checks that judge a trial. Ground truth: nothing here reaches the
+/// planner; the executive sees the world only through the simulated camera and the robot backend.
+namespace saki::sim {
+
+/// One object of a task world. `body` is the MuJoCo body name: the simulator's identity of the
+/// object, which never leaves `sim` (observations carry a class, never this name).
+struct TaskObject {
+  std::string body;        ///< e.g. "can", "bin"
+  std::string class_name;  ///< what a detector reports: "can", "bin", "table"
+  scene::Geometry geometry;
+  core::SE3 pose;     ///< X_WO at the start: the geometry's centre, z up
+  bool free = false;  ///< a free body (moved by physics), else welded to the world
+  double mass = 0;    ///< [kg], free bodies
+  Eigen::Vector3d rgb = Eigen::Vector3d(0.6, 0.6, 0.6);
+};
+
+/// A seeded task layout: where everything starts.
+struct TaskLayout {
+  std::string task;  ///< "s4"
+  std::uint64_t seed = 0;
+  std::vector<TaskObject> objects;
+  Eigen::Vector3d robot_start = Eigen::Vector3d::Zero();  ///< base x, y [m], yaw [rad]
+  const TaskObject& object(std::string_view body) const;  ///< throws if absent
+};
+
+/// Names of the tasks MakeLayout knows.
+std::vector<std::string> TaskNames();
+
+/// The layout of `task` for `seed` (same seed, same layout). Ranges (docs/execution.md):
+///  - s4: a 0.8 × 0.6 × 0.75 m table whose centre is 1.3–2.0 m from the robot at a bearing
+///    within ±0.7 rad of +x and a yaw within ±0.4 rad; a 330 ml can (r 0.033 m, h 0.122 m) on the
+///    table top, 0.12 m or more inside its edges, on the half facing the robot's start; a
+///    0.3 × 0.3 × 0.4 m open floor bin 1.2–2.2 m from the table centre, at a bearing that keeps
+///    it 0.4 m or more clear of the table and 0.9 m or more from the robot; the robot at the
+///    origin facing a random heading in [−π, π) (it may have to turn to see the objects).
+/// Throws saki::Error for an unknown task.
+TaskLayout MakeLayout(std::string_view task, std::uint64_t seed);
+
+/// Writes the layout as a MuJoCo world into `dir`: `world.xml` (textured objects, lights, the
+/// floor) and a copy of the robot MJCF it includes, so that the folder loads on its own (e.g. in
+/// MuJoCo's viewer). Returns the world file.
+std::filesystem::path WriteTaskWorld(const TaskLayout& layout, const std::filesystem::path& dir);
+
+/// Loads the world written by WriteTaskWorld and places the robot at its start in the home
+/// posture with open grippers.
+World LoadTaskWorld(const TaskLayout& layout, const std::filesystem::path& dir);
+
+/// The verdict of a task's success check, read from physics state only.
+struct TaskCheck {
+  bool success = false;
+  std::string detail;  ///< what was measured, e.g. "can at (0.02, −0.05, 0.07) in the bin frame"
+};
+
+/// The task's success check on the world's current state: s4 — the can rests (speed below
+/// 0.05 m/s) with its centre inside the bin's inner volume.
+TaskCheck CheckTask(const TaskLayout& layout, const World& world);
+
+}  // namespace saki::sim

@@ -1,0 +1,129 @@
+#include "sim/task_world.h"
+
+#include <mujoco/mujoco.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "sim/simulated_camera.h"
+
+namespace saki::sim {
+namespace {
+
+std::filesystem::path Scratch(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("saki_task_world_" + name);
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+
+void Settle(World& world, double seconds) {
+  const int steps = static_cast<int>(seconds / world.timestep());
+  for (int i = 0; i < steps; ++i) world.Step();
+}
+
+// Turns the robot's base to face a world point (kinematically; the world is at rest).
+void Face(World& world, const Eigen::Vector3d& p) {
+  Eigen::VectorXd z = world.Configuration();
+  z[2] = std::atan2(p.y() - z[1], p.x() - z[0]);
+  world.SetConfiguration(z);
+}
+
+TEST(TaskWorldTest, LayoutsAreSeededAndWithinTheirRanges) {
+  const TaskLayout a = MakeLayout("s4", 3), b = MakeLayout("s4", 3), c = MakeLayout("s4", 4);
+  EXPECT_EQ(a.object("can").pose.translation(), b.object("can").pose.translation());
+  EXPECT_EQ(a.robot_start, b.robot_start);
+  EXPECT_NE(a.object("can").pose.translation(), c.object("can").pose.translation());
+  for (std::uint64_t seed = 0; seed < 200; ++seed) {
+    const TaskLayout L = MakeLayout("s4", seed);
+    const core::SE3& table = L.object("table").pose;
+    const Eigen::Vector3d can = table.Inverse() * L.object("can").pose.translation();
+    EXPECT_LE(std::abs(can.x()), 0.28 + 1e-9) << seed;
+    EXPECT_LE(std::abs(can.y()), 0.18 + 1e-9) << seed;
+    EXPECT_NEAR(can.z(), 0.375 + 0.061, 1e-9) << seed;
+    const double d_table = table.translation().head<2>().norm();
+    EXPECT_GE(d_table, 1.3) << seed;
+    EXPECT_LE(d_table, 2.0) << seed;
+    EXPECT_GE(L.object("bin").pose.translation().head<2>().norm(), 0.9) << seed;
+  }
+  EXPECT_THROW(MakeLayout("s99", 0), Error);
+}
+
+TEST(TaskWorldTest, ObjectsRestAndTheCheckReadsPhysics) {
+  const TaskLayout L = MakeLayout("s4", 1);
+  const auto dir = Scratch("check");
+  WriteTaskWorld(L, dir);
+  World world = LoadTaskWorld(L, dir);
+  Settle(world, 1.0);
+  const Eigen::Vector3d can0 = L.object("can").pose.translation();
+  const Eigen::Vector3d can1 = world.BodyPose(world.BodyId("can")).translation();
+  EXPECT_LT((can1 - can0).norm(), 0.005) << "the can must rest where the layout put it";
+  TaskCheck check = CheckTask(L, world);
+  std::printf("before: %s\n", check.detail.c_str());
+  EXPECT_FALSE(check.success);
+  // Dropped into the bin, it comes to rest inside.
+  const core::SE3& bin = L.object("bin").pose;
+  world.SetFreeBodyPose(world.BodyId("can"),
+                        core::SE3(core::SO3(), bin * Eigen::Vector3d(0.02, -0.03, 0.3)));
+  Settle(world, 1.5);
+  check = CheckTask(L, world);
+  std::printf("after: %s\n", check.detail.c_str());
+  EXPECT_TRUE(check.success) << check.detail;
+}
+
+TEST(SimulatedCameraTest, SeesWhatIsInViewAndNotOccluded) {
+  const TaskLayout L = MakeLayout("s4", 2);
+  const auto dir = Scratch("camera");
+  WriteTaskWorld(L, dir);
+  World world = LoadTaskWorld(L, dir);
+  SimulatedCamera camera(world, L, 7);
+  const TaskObject& bin = L.object("bin");
+  // Facing away: nothing.
+  Face(world, -bin.pose.translation());
+  EXPECT_FALSE(camera.Visible(bin));
+  // Facing the bin: seen, with noise and a depth bias that grows with distance.
+  Face(world, bin.pose.translation());
+  double fraction = 0;
+  ASSERT_TRUE(camera.Visible(bin, &fraction));
+  std::printf("bin visible, %.2f of its rays\n", fraction);
+  SimulatedCamera::Options quiet;
+  quiet.outlier_probability = 0;
+  quiet.confusion_probability = 0;
+  SimulatedCamera sampler(world, L, 11, quiet);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  double distance = 0;
+  int n = 0;
+  for (int i = 0; i < 400; ++i) {
+    world.Step();
+    for (const scene::Observation& o : sampler.Poll()) {
+      if (o.class_name != "bin") continue;
+      mean += o.pose.translation() - bin.pose.translation();
+      distance = o.distance;
+      ++n;
+    }
+  }
+  ASSERT_GT(n, 0);
+  mean /= n;
+  std::printf("bin at %.2f m: mean error %.3f m over %d frames (bias model %.3f m)\n", distance,
+              mean.norm(), n, quiet.depth_bias * distance * distance);
+  EXPECT_NEAR(mean.norm(), quiet.depth_bias * distance * distance, 0.01);
+  // A can on the floor just behind the bin's far wall is hidden by it.
+  const int cam_id = world.CameraId("head_left");
+  const Eigen::Vector3d cam(world.data()->cam_xpos[3 * cam_id],
+                            world.data()->cam_xpos[3 * cam_id + 1], 0.0);
+  Eigen::Vector3d away = bin.pose.translation() - cam;
+  away.z() = 0;
+  away.normalize();
+  const Eigen::Vector3d hidden = bin.pose.translation() + 0.27 * away;
+  world.SetFreeBodyPose(world.BodyId("can"),
+                        core::SE3(core::SO3(), Eigen::Vector3d(hidden.x(), hidden.y(), 0.062)));
+  mj_forward(world.model(), world.data());
+  EXPECT_FALSE(camera.Visible(L.object("can"), &fraction)) << fraction << " of its rays hit it";
+}
+
+}  // namespace
+}  // namespace saki::sim
