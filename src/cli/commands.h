@@ -14,5 +14,6 @@ void AddSimCommand(CLI::App& app);
 void AddSkillCommands(CLI::App& app);
 void AddPlanCommands(CLI::App& app);
 void AddFormatCommands(CLI::App& app);
+void AddRunCommand(CLI::App& app);
 
 }  // namespace saki::cli

@@ -243,6 +243,11 @@ std::vector<const Entity*> Scene::OfClass(std::string_view class_name) const {
   return out;
 }
 
+void Scene::Add(Entity entity) {
+  SAKI_THROW_UNLESS(!has(entity.id), "Scene::Add: an entity \"" + entity.id + "\" exists already");
+  entities_.push_back(std::move(entity));
+}
+
 void Scene::Update(std::string_view id, const core::SE3& pose, const Matrix6d& covariance,
                    ObservationRecord record) {
   SAKI_THROW_UNLESS(

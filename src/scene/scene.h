@@ -109,6 +109,8 @@ class Scene {
   /// Entities of a class, in the scene's order.
   std::vector<const Entity*> OfClass(std::string_view class_name) const;
 
+  /// Adds an entity (a newly confirmed object); throws saki::Error if its id is taken.
+  void Add(Entity entity);
   /// Accepts a new estimate for `id` (a consistent observation): the pose and covariance change
   /// and the revision increases; the observation is recorded as accepted.
   void Update(std::string_view id, const core::SE3& pose, const Matrix6d& covariance,

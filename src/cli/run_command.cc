@@ -1,0 +1,87 @@
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+#include "assembly/assembly.h"
+#include "cli/commands.h"
+#include "core/assets.h"
+#include "execution/executive.h"
+#include "execution/run_log.h"
+#include "sim/mujoco_backend.h"
+#include "sim/simulated_camera.h"
+#include "sim/task_world.h"
+
+namespace saki::cli {
+
+void AddRunCommand(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand(
+      "run",
+      "Run one closed-loop trial in a seeded task world: scan, assemble, plan, execute with visual "
+      "updates; prints `outcome: success` or `outcome: failure (<cause>)` (exit 0 on success, 2 "
+      "on a failed trial, 1 on an error) and writes the run log");
+  struct Options {
+    std::string world = "s4";
+    std::uint64_t seed = 0;
+    bool no_visual_updates = false;
+    std::string out;
+    std::string skills, objects;
+  };
+  auto o = std::make_shared<Options>();
+  o->skills = core::AssetPath("skills").string();
+  o->objects = core::AssetPath("objects").string();
+  cmd->add_option("--world", o->world, "Task world")
+      ->check(CLI::IsMember(sim::TaskNames()))
+      ->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Layout and sensor-noise seed")->capture_default_str();
+  cmd->add_flag("--no-visual-updates", o->no_visual_updates,
+                "Never revise a plan after it started (the ablation)");
+  cmd->add_option("-o,--out", o->out, "Output folder (default out/run/<world>_<seed>)");
+  cmd->add_option("--skills", o->skills, "Folder of prepared skills")->capture_default_str();
+  cmd->add_option("--objects", o->objects, "Folder of object models")->capture_default_str();
+  cmd->callback([o] {
+    const std::filesystem::path dir =
+        o->out.empty() ? std::filesystem::path("out/run") / (o->world + "_" + std::to_string(o->seed))
+                       : std::filesystem::path(o->out);
+    const sim::TaskLayout layout = sim::MakeLayout(o->world, o->seed);
+    sim::WriteTaskWorld(layout, dir / "world");
+    sim::World world = sim::LoadTaskWorld(layout, dir / "world");
+    sim::MujocoBackend backend(world);
+    sim::SimulatedCamera camera(world, layout, o->seed * 7919 + 1);
+    execution::RunLog log(dir / "run.log.jsonl");
+    execution::ExecutiveOptions options;
+    options.visual_updates = !o->no_visual_updates;
+    execution::Executive executive(world.robot(), backend, camera, log, options);
+    const assembly::Goal goal =
+        assembly::LoadGoal(core::AssetPath("goals/" + o->world + ".goal.json"));
+    const execution::RunResult r = executive.Run(goal, assembly::LoadSkillDirectory(o->skills),
+                                                 skill::LoadObjectModels(o->objects));
+    std::string cause = r.failure;
+    if (r.completed) {
+      backend.Advance(1.5);  // let the objects come to rest before the check
+      const sim::TaskCheck check = sim::CheckTask(layout, world);
+      std::printf("check: %s\n", check.detail.c_str());
+      if (!check.success) cause = "missed target: " + check.detail;
+    }
+    std::vector<double> ms = r.replan_ms;
+    std::sort(ms.begin(), ms.end());
+    std::printf("run: %d invocation(s) completed, %.1f s of robot time, initial solve %.1f ms, "
+                "%d replan(s) (%d failed)",
+                r.invocations_completed, r.robot_time, r.initial_solve_ms, r.replans,
+                r.replans_failed);
+    if (!ms.empty()) {
+      std::printf(", replan median %.2f ms, p99 %.2f ms", ms[ms.size() / 2],
+                  ms[std::min(ms.size() - 1, static_cast<std::size_t>(0.99 * ms.size()))]);
+    }
+    std::printf("\nlog: %s (%ld records)\n", log.file().c_str(), log.records());
+    if (cause.empty()) {
+      std::printf("outcome: success\n");
+    } else {
+      std::printf("outcome: failure (%s)\n", cause.c_str());
+      throw CLI::RuntimeError(2);
+    }
+  });
+}
+
+}  // namespace saki::cli

@@ -1,0 +1,370 @@
+#include "execution/executive.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+
+#include "core/error.h"
+#include "grounding/compile.h"
+
+namespace saki::execution {
+namespace {
+
+using Eigen::VectorXd;
+
+double Ms(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+VectorXd Vec3(const Eigen::Vector3d& v) { return VectorXd(v); }
+
+const skill::SkillAsset& AssetOf(const assembly::Invocation& inv,
+                                 const std::vector<assembly::AssetEntry>& skills) {
+  for (const assembly::AssetEntry& e : skills) {
+    if (e.asset.id == inv.asset) return e.asset;
+  }
+  throw Error("invocation " + inv.id + ": asset \"" + inv.asset + "\" is not among the skills");
+}
+
+std::string RoleEntity(const assembly::Invocation& inv, const skill::SkillAsset& asset,
+                       skill::RoleKind kind) {
+  for (const skill::Role& r : asset.roles) {
+    if (r.kind == kind) return inv.binding(r.name).entity;
+  }
+  return "";
+}
+
+// Path sample of `plan` whose plan time is the first at or after `tau`; −1 if none before the end.
+int BoundarySample(const wholebody::InvocationPlan& plan, double tau) {
+  const int K = static_cast<int>(plan.z.size());
+  for (int k = 0; k + 1 < K; ++k) {
+    if (plan.plan.t[plan.plan_index[k]] >= tau) return k;
+  }
+  return -1;
+}
+
+}  // namespace
+
+Executive::Executive(const robot::Model& model, robot::RobotBackend& robot,
+                     scene::ObservationSource& camera, RunLog& log,
+                     const ExecutiveOptions& options)
+    : model_(model),
+      robot_(robot),
+      camera_(camera),
+      log_(log),
+      options_(options),
+      estimator_(options.estimator) {
+  SAKI_THROW_UNLESS(options.tick > 0 && options.commit_horizon >= 0 && options.report_timeout > 0,
+                    "Executive: tick, commit horizon and report timeout must be positive");
+}
+
+void Executive::Observe() {
+  for (const scene::Observation& o : camera_.Poll()) {
+    const Decision d = estimator_.Ingest(o);
+    LogRecord r("observation", o.time);
+    r.Add("class", o.class_name)
+        .Add("position", Vec3(o.pose.translation()))
+        .Add("distance", o.distance)
+        .Add("verdict", VerdictName(d.verdict))
+        .Add("entity", d.entity);
+    if (d.verdict == Verdict::kOutlier || d.verdict == Verdict::kAccepted) {
+      r.Add("offset", d.distance);
+    }
+    log_.Write(r);
+    if (d.verdict == Verdict::kAccepted || d.verdict == Verdict::kConfirmed) {
+      const scene::Entity& e = estimator_.scene().entity(d.entity);
+      log_.Write(LogRecord("estimate", o.time)
+                     .Add("entity", e.id)
+                     .Add("revision", e.estimate.revision)
+                     .Add("position", Vec3(e.estimate.pose.translation()))
+                     .Add("sigma", std::sqrt(e.estimate.covariance.topLeftCorner<3, 3>().trace())));
+    }
+  }
+}
+
+void Executive::LogEvents(const robot::RobotState& state) {
+  for (const robot::RobotEvent& e : state.events) {
+    const char* kind = "";
+    switch (e.kind) {
+      case robot::RobotEvent::Kind::kPlanActivated: kind = "activation"; break;
+      case robot::RobotEvent::Kind::kPlanCompleted: kind = "completion"; break;
+      case robot::RobotEvent::Kind::kGripperCommand: kind = "gripper_command"; break;
+      case robot::RobotEvent::Kind::kGripperSettled: kind = "gripper_settled"; break;
+      case robot::RobotEvent::Kind::kStopped: kind = "stopped"; break;
+    }
+    LogRecord r(kind, e.time);
+    r.Add("plan", static_cast<double>(e.plan_id));
+    if (e.arm >= 0) r.Add("arm", e.arm).Add("opening", e.value);
+    log_.Write(r);
+  }
+}
+
+bool Executive::Tick(robot::RobotState* state) {
+  robot_.Advance(options_.tick);
+  *state = robot_.Report();
+  if (state->time > last_report_time_) {
+    last_report_time_ = state->time;
+    stale_for_ = 0;
+  } else {
+    stale_for_ += options_.tick;
+    if (stale_for_ >= options_.report_timeout) {
+      robot_.Stop();
+      return false;
+    }
+  }
+  LogEvents(*state);
+  Observe();
+  return true;
+}
+
+bool Executive::Scan(const std::vector<std::string>& needed, std::string* failure) {
+  robot::RobotState state;
+  auto missing = [&] {
+    std::vector<std::string> out;
+    for (const std::string& id : needed) {
+      if (!estimator_.scene().has(id)) out.push_back(id);
+    }
+    return out;
+  };
+  const int headings = static_cast<int>(std::ceil(2 * M_PI / options_.scan_step));
+  for (int h = 0; h <= headings; ++h) {
+    for (double t = 0; t < options_.scan_settle; t += options_.tick) {
+      if (!Tick(&state)) {
+        *failure = "watchdog: no robot report for " + std::to_string(options_.report_timeout) + " s";
+        return false;
+      }
+    }
+    const std::vector<std::string> still = missing();
+    if (still.empty()) return true;
+    if (h == headings) break;
+    // Turn in place to the next heading and observe on the way.
+    const VectorXd z0 = state.z;
+    VectorXd z1 = z0;
+    z1[2] += options_.scan_step;
+    std::vector<int> index;
+    robot::TimedPlan turn = wholebody::TimePath(model_, {z0, z1}, {}, VectorXd::Zero(model_.nz()),
+                                                0.0, &index);
+    turn.id = next_plan_id_++;
+    turn.start_time = robot_.now();
+    robot_.Send(turn, turn.start_time);
+    log_.Write(LogRecord("scan", robot_.now())
+                   .Add("heading", z1[2])
+                   .Add("missing", static_cast<int>(still.size())));
+    while (robot_.now() < turn.end_time() + 0.05) {
+      if (!Tick(&state)) {
+        *failure = "watchdog: no robot report for " + std::to_string(options_.report_timeout) + " s";
+        return false;
+      }
+    }
+  }
+  std::string list;
+  for (const std::string& id : missing()) list += (list.empty() ? "" : ", ") + id;
+  *failure = "scan: never saw " + list + " in a full turn";
+  return false;
+}
+
+RunResult Executive::Run(const assembly::Goal& goal,
+                         const std::vector<assembly::AssetEntry>& skills,
+                         const std::map<std::string, skill::ObjectModel>& objects) {
+  RunResult result;
+  auto fail = [&](const std::string& cause) {
+    result.failure = cause;
+    result.robot_time = robot_.now();
+    log_.Write(LogRecord("outcome", robot_.now()).Add("completed", false).Add("cause", cause));
+    return result;
+  };
+  // 1. The scene from observations: scan until every entity the goal names is seen.
+  std::vector<std::string> needed;
+  for (const assembly::GoalPredicate& p : goal.predicates) {
+    for (const std::string& a : p.arguments) needed.push_back(a);
+  }
+  std::string failure;
+  if (!Scan(needed, &failure)) return fail(failure);
+
+  // 2. Assembly on the observed scene.
+  robot::RobotState state = robot_.Report();
+  assembly::AssemblyOptions assembly_options;
+  assembly_options.start = state.z.head<2>();
+  assembly::Sequence sequence;
+  try {
+    sequence = assembly::Assemble(estimator_.scene(), goal, skills, assembly_options);
+  } catch (const Error& e) {
+    return fail(std::string("assembly failure: ") + e.what());
+  }
+
+  // 3. The invocations, one after another, each from the measured state.
+  for (const assembly::Invocation& inv : sequence.invocations) {
+    const skill::SkillAsset& asset = AssetOf(inv, skills);
+    const std::string object = RoleEntity(inv, asset, skill::RoleKind::kManipulated);
+    grounding::GroundingOptions grounding_options;
+    grounding_options.robot_position = state.z.head<2>();
+    grounding::InvocationTargets targets;
+    try {
+      targets = grounding::CompileInvocation(inv, asset, estimator_.scene(), objects,
+                                             grounding_options);
+    } catch (const Error& e) {
+      return fail(std::string("planning failure: ") + e.what());
+    }
+    LogRecord request("solve_request", robot_.now());
+    request.Add("invocation", inv.id).Add("kind", "initial");
+    for (const auto& [id, rev] : targets.consumed) request.Add("consumed:" + id, rev);
+    log_.Write(request);
+    const auto t0 = std::chrono::steady_clock::now();
+    wholebody::InvocationPlan source =
+        wholebody::Solve(model_, targets, estimator_.scene(), state.z, options_.solve);
+    result.initial_solve_ms += Ms(t0);
+    log_.Write(LogRecord("solve_result", robot_.now())
+                   .Add("invocation", inv.id)
+                   .Add("status", wholebody::StatusName(source.summary.status))
+                   .Add("message", source.summary.message)
+                   .Add("ms", Ms(t0)));
+    if (source.summary.status != wholebody::Status::kOk) {
+      return fail("planning failure: " + inv.id + ": " + source.summary.message);
+    }
+    source.plan.id = next_plan_id_++;
+    source.plan.start_time = robot_.now();
+    robot_.Send(source.plan, source.plan.start_time);
+    log_.Write(LogRecord("promotion", robot_.now())
+                   .Add("plan", static_cast<double>(source.plan.id))
+                   .Add("invocation", inv.id));
+    grounding::InvocationTargets source_targets = targets;
+    std::optional<wholebody::InvocationPlan> pending;  // promoted, not yet reported active
+    grounding::InvocationTargets pending_targets;
+    std::uint64_t active = 0;
+    bool completed = false, settled = false;
+    int failures = 0;
+    double last_replan = -1e9;
+    const double started = robot_.now();
+    const int arm = source.problem.arm;  // the model arm index the plan drives
+    while (!(completed && settled)) {
+      if (!Tick(&state)) {
+        return fail("watchdog: no robot report for " + std::to_string(options_.report_timeout) +
+                    " s");
+      }
+      for (const robot::RobotEvent& e : state.events) {
+        using Kind = robot::RobotEvent::Kind;
+        if (e.kind == Kind::kPlanActivated) {
+          active = e.plan_id;
+          if (pending && pending->plan.id == e.plan_id) {
+            source = std::move(*pending);  // active now: the source of the next request
+            source_targets = pending_targets;
+            pending.reset();
+          }
+        } else if (e.kind == Kind::kPlanCompleted && e.plan_id == source.plan.id) {
+          completed = true;
+        } else if (e.kind == Kind::kGripperCommand && e.arm == arm && !object.empty()) {
+          const bool closing = e.value < 0.5 * model_.arms()[arm].max_opening;
+          if (closing && !estimator_.attached(object)) estimator_.Attach(object);
+          if (!closing && estimator_.attached(object)) estimator_.Detach(object);
+          settled = false;
+        } else if (e.kind == Kind::kGripperSettled && e.arm == arm) {
+          settled = true;
+        } else if (e.kind == Kind::kStopped) {
+          return fail("the robot stopped");
+        }
+      }
+      if (source.plan.gripper.empty()) settled = true;
+      if (state.time - started > options_.invocation_timeout) {
+        // Where the robot is furthest from the plan's end (what keeps it from settling).
+        Eigen::Index worst = 0;
+        (source.plan.z.back() - state.z).cwiseAbs().maxCoeff(&worst);
+        char what[256];
+        std::snprintf(what, sizeof(what),
+                      "timeout: %s (plan %llu at progress %.2f, %s, gripper %s; %s is %.4f from "
+                      "the plan's end)",
+                      inv.id.c_str(), static_cast<unsigned long long>(source.plan.id),
+                      state.progress, completed ? "completed" : "not completed",
+                      settled ? "settled" : "moving",
+                      model_.config_names()[worst].c_str(),
+                      std::abs(source.plan.z.back()[worst] - state.z[worst]));
+        return fail(what);
+      }
+      // A held object follows the gripper.
+      if (!object.empty() && estimator_.attached(object)) {
+        const core::SE3 X_WE = model_.Pose(model_.arms()[arm].tcp, state.z);
+        estimator_.SetAttachedPose(object, X_WE * targets.grasp_X_OE.Inverse(), state.time);
+      }
+      // Visual update: has the release anchor moved?
+      if (!options_.visual_updates || completed || pending ||
+          state.time - last_replan < options_.replan_period || active != source.plan.id) {
+        continue;
+      }
+      grounding::InvocationTargets now;
+      try {
+        now = grounding::CompileInvocation(inv, asset, estimator_.scene(), objects,
+                                           grounding_options);
+      } catch (const Error&) {
+        continue;
+      }
+      const Eigen::Vector2d delta = (now.anchors.g - source_targets.anchors.g).head<2>();
+      if (delta.norm() <= options_.replan_threshold) continue;
+      last_replan = state.time;
+      const double tau = state.time + options_.commit_horizon - source.plan.start_time;
+      const int boundary = BoundarySample(source, tau);
+      if (boundary < 0) continue;  // nothing left to change
+      const int M = static_cast<int>(source_targets.samples.size());
+      const int j = std::clamp(boundary - source.problem.first_transport, 0, M - 1);
+      const grounding::RetargetResult revised =
+          grounding::Retarget(source_targets, source_targets.samples[j].s, delta);
+      LogRecord req("solve_request", state.time);
+      req.Add("invocation", inv.id)
+          .Add("kind", "replan")
+          .Add("boundary", boundary)
+          .Add("delta", VectorXd(delta));
+      for (const auto& [id, rev] : now.consumed) req.Add("consumed:" + id, rev);
+      log_.Write(req);
+      const auto t1 = std::chrono::steady_clock::now();
+      wholebody::InvocationPlan replan;
+      try {
+        replan = wholebody::Replan(model_, source, revised.targets, estimator_.scene(), boundary,
+                                   options_.solve);
+      } catch (const Error& e) {
+        replan.summary.status = wholebody::Status::kNotConverged;
+        replan.summary.message = e.what();
+      }
+      const double ms = Ms(t1);
+      result.replan_ms.push_back(ms);
+      ++result.replans;
+      log_.Write(LogRecord("solve_result", state.time)
+                     .Add("invocation", inv.id)
+                     .Add("kind", "replan")
+                     .Add("status", wholebody::StatusName(replan.summary.status))
+                     .Add("message", replan.summary.message)
+                     .Add("ms", ms));
+      if (replan.summary.status != wholebody::Status::kOk) {
+        ++result.replans_failed;
+        if (++failures > options_.replan_failures_allowed) {
+          return fail("planning failure: " + std::to_string(failures) + " replans failed: " +
+                      replan.summary.message);
+        }
+        continue;  // keep the last good plan
+      }
+      failures = 0;
+      replan.plan.id = next_plan_id_++;
+      const double switch_time = replan.plan.start_time + replan.plan.t[replan.plan_index[boundary]];
+      if (switch_time < robot_.now()) continue;  // too late: the boundary has passed
+      try {
+        robot_.Send(replan.plan, switch_time);
+      } catch (const Error& e) {
+        log_.Write(LogRecord("send_refused", state.time).Add("reason", e.what()));
+        continue;
+      }
+      log_.Write(LogRecord("promotion", state.time)
+                     .Add("plan", static_cast<double>(replan.plan.id))
+                     .Add("switch_time", switch_time)
+                     .Add("final_target", Vec3(revised.targets.samples.back().position)));
+      pending_targets = revised.targets;
+      pending = std::move(replan);
+    }
+    ++result.invocations_completed;
+    log_.Write(LogRecord("invocation", robot_.now()).Add("completed", inv.id));
+  }
+  result.completed = true;
+  result.robot_time = robot_.now();
+  log_.Write(LogRecord("outcome", robot_.now()).Add("completed", true));
+  return result;
+}
+
+}  // namespace saki::execution

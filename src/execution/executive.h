@@ -1,0 +1,89 @@
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "assembly/assembly.h"
+#include "execution/estimator.h"
+#include "execution/run_log.h"
+#include "robot/backend.h"
+#include "robot/model.h"
+#include "scene/observation.h"
+#include "skill/object_model.h"
+#include "wholebody/wholebody.h"
+
+namespace saki::execution {
+
+struct ExecutiveOptions {
+  double tick = 0.01;  ///< [s] loop period (100 Hz): report, observations, maybe a replan
+  /// [s] the continuation boundary lies this far after the latest robot report: every plan
+  /// sample before it has been or will be sent, and a replacement plan copies it unchanged.
+  double commit_horizon = 0.2;
+  /// Replan when the release anchor compiled from the current estimates has moved by more than
+  /// this [m] from the one the active plan was made for.
+  double replan_threshold = 0.01;
+  double replan_period = 0.1;  ///< [s] at most one progress-triggered replan per period
+  bool visual_updates = true;  ///< false: plans are never revised after they start
+  double report_timeout = 0.5;  ///< [s] without a fresh robot report the robot is stopped
+  double scan_settle = 0.6;     ///< [s] observing at each scan heading
+  double scan_step = 0.8;       ///< [rad] base turn between scan headings
+  double invocation_timeout = 150;  ///< [s] of robot clock per invocation
+  int replan_failures_allowed = 20;  ///< consecutive failed replans before the run fails
+  wholebody::SolveOptions solve;
+  EstimatorOptions estimator;
+};
+
+/// How a run ended.
+struct RunResult {
+  bool completed = false;  ///< every invocation ran to its end (the world's check judges success)
+  std::string failure;     ///< cause when not: "planning failure: …", "timeout", "watchdog: …"
+  int invocations_completed = 0;
+  int replans = 0, replans_failed = 0;
+  std::vector<double> replan_ms;  ///< wall time of every replan solve
+  double initial_solve_ms = 0;
+  double robot_time = 0;  ///< [s] robot clock at the end
+};
+
+/// The closed loop (paper §Stateful closed-loop execution). It knows the robot only through
+/// robot::RobotBackend and the world only through a scene::ObservationSource: it never knows it
+/// runs in a simulation.
+///
+/// Run(): builds the scene from observations, turning the base in place until every entity the
+/// goal names has been seen; assembles the goal; then for each invocation compiles its targets
+/// from the current estimates, solves the whole-body plan from the measured state and sends it.
+/// Every tick it reads the robot's report and the new observations; when a revised estimate moves
+/// the release anchor, it retargets the unexecuted part (grounding::Retarget) and replans from
+/// the continuation boundary (report time + commit horizon), keeping the committed prefix; the
+/// replacement becomes the source of the next replan only when the robot reports its activation.
+/// An invocation ends when its plan completes and its last gripper command has settled; the next
+/// starts from the measured state and the retained estimates.
+class Executive {
+ public:
+  Executive(const robot::Model& model, robot::RobotBackend& robot,
+            scene::ObservationSource& camera, RunLog& log, const ExecutiveOptions& options = {});
+
+  RunResult Run(const assembly::Goal& goal, const std::vector<assembly::AssetEntry>& skills,
+                const std::map<std::string, skill::ObjectModel>& objects);
+
+  const SceneEstimator& estimator() const { return estimator_; }
+
+ private:
+  // One tick: advance, report, observations. False if the watchdog fired.
+  bool Tick(robot::RobotState* state);
+  void Observe();
+  bool Scan(const std::vector<std::string>& needed, std::string* failure);
+  void LogEvents(const robot::RobotState& state);
+
+  const robot::Model& model_;
+  robot::RobotBackend& robot_;
+  scene::ObservationSource& camera_;
+  RunLog& log_;
+  ExecutiveOptions options_;
+  SceneEstimator estimator_;
+  std::uint64_t next_plan_id_ = 1;
+  double last_report_time_ = -1;
+  double stale_for_ = 0;
+};
+
+}  // namespace saki::execution
