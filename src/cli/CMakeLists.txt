@@ -103,3 +103,11 @@ add_test(NAME schemas_current
          COMMAND ${CMAKE_COMMAND} -DSAKI=$<TARGET_FILE:saki> -DDIR=${PROJECT_SOURCE_DIR}/docs/schemas
                  -P ${PROJECT_SOURCE_DIR}/cmake/schemas_current.cmake)
 set_tests_properties(schemas_current PROPERTIES LABELS "unit;cli")
+
+# Closed-loop trials in the S4 world (seeds 0, 1, 2): each must run to an outcome, success or a
+# named failure (the rate is a finding reported in the note, not something a test hides).
+foreach(seed 0 1 2)
+  saki_cli_test(run_s4_seed${seed} 0 "outcome: (success|failure [(])" run --world s4 --seed ${seed}
+                -o ${PROJECT_BINARY_DIR}/test_out/run_s4_${seed})
+endforeach()
+saki_cli_test(run_unknown_world 2 "--world: s99 not in" run --world s99)

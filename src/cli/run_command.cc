@@ -19,8 +19,8 @@ void AddRunCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "run",
       "Run one closed-loop trial in a seeded task world: scan, assemble, plan, execute with visual "
-      "updates; prints `outcome: success` or `outcome: failure (<cause>)` (exit 0 on success, 2 "
-      "on a failed trial, 1 on an error) and writes the run log");
+      "updates; prints `outcome: success` or `outcome: failure (<cause>)` (exit 0 when the trial "
+      "ran, whatever its outcome; 1 on an error) and writes the run log");
   struct Options {
     std::string world = "s4";
     std::uint64_t seed = 0;
@@ -42,8 +42,9 @@ void AddRunCommand(CLI::App& app) {
   cmd->add_option("--objects", o->objects, "Folder of object models")->capture_default_str();
   cmd->callback([o] {
     const std::filesystem::path dir =
-        o->out.empty() ? std::filesystem::path("out/run") / (o->world + "_" + std::to_string(o->seed))
-                       : std::filesystem::path(o->out);
+        o->out.empty()
+            ? std::filesystem::path("out/run") / (o->world + "_" + std::to_string(o->seed))
+            : std::filesystem::path(o->out);
     const sim::TaskLayout layout = sim::MakeLayout(o->world, o->seed);
     sim::WriteTaskWorld(layout, dir / "world");
     sim::World world = sim::LoadTaskWorld(layout, dir / "world");
@@ -59,17 +60,21 @@ void AddRunCommand(CLI::App& app) {
                                                  skill::LoadObjectModels(o->objects));
     std::string cause = r.failure;
     if (r.completed) {
-      backend.Advance(1.5);  // let the objects come to rest before the check
-      const sim::TaskCheck check = sim::CheckTask(layout, world);
+      // Let the objects come to rest (up to 5 s) before the check.
+      sim::TaskCheck check = sim::CheckTask(layout, world);
+      for (double waited = 0; waited < 5.0 && !sim::Resting(layout, world); waited += 0.1) {
+        backend.Advance(0.1);
+      }
+      check = sim::CheckTask(layout, world);
       std::printf("check: %s\n", check.detail.c_str());
       if (!check.success) cause = "missed target: " + check.detail;
     }
     std::vector<double> ms = r.replan_ms;
     std::sort(ms.begin(), ms.end());
-    std::printf("run: %d invocation(s) completed, %.1f s of robot time, initial solve %.1f ms, "
-                "%d replan(s) (%d failed)",
-                r.invocations_completed, r.robot_time, r.initial_solve_ms, r.replans,
-                r.replans_failed);
+    std::printf(
+        "run: %d invocation(s) completed, %.1f s of robot time, initial solve %.1f ms, "
+        "%d replan(s) (%d failed)",
+        r.invocations_completed, r.robot_time, r.initial_solve_ms, r.replans, r.replans_failed);
     if (!ms.empty()) {
       std::printf(", replan median %.2f ms, p99 %.2f ms", ms[ms.size() / 2],
                   ms[std::min(ms.size() - 1, static_cast<std::size_t>(0.99 * ms.size()))]);
@@ -79,7 +84,6 @@ void AddRunCommand(CLI::App& app) {
       std::printf("outcome: success\n");
     } else {
       std::printf("outcome: failure (%s)\n", cause.c_str());
-      throw CLI::RuntimeError(2);
     }
   });
 }

@@ -5,4 +5,4 @@ saki_add_module(execution
 
 saki_add_module_test(execution
   SOURCES test/estimator_test.cc test/executive_test.cc
-  DEPS saki::execution saki::sim saki::testing)
+  DEPS saki::execution saki::sim saki::skill saki::testing nlohmann_json::nlohmann_json)

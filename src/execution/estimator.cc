@@ -27,12 +27,18 @@ std::string Format(const char* fmt, double v) {
 
 const char* VerdictName(Verdict v) {
   switch (v) {
-    case Verdict::kAccepted: return "accepted";
-    case Verdict::kOutlier: return "outlier";
-    case Verdict::kAmbiguous: return "ambiguous";
-    case Verdict::kTentative: return "tentative";
-    case Verdict::kConfirmed: return "confirmed";
-    case Verdict::kIgnored: return "ignored";
+    case Verdict::kAccepted:
+      return "accepted";
+    case Verdict::kOutlier:
+      return "outlier";
+    case Verdict::kAmbiguous:
+      return "ambiguous";
+    case Verdict::kTentative:
+      return "tentative";
+    case Verdict::kConfirmed:
+      return "confirmed";
+    case Verdict::kIgnored:
+      return "ignored";
   }
   return "?";
 }
@@ -92,10 +98,11 @@ Decision SceneEstimator::Ingest(const scene::Observation& o) {
     return {Verdict::kAccepted, best->id, d_best};
   }
   if (d_best <= options_.outlier_radius) {
-    scene_.Record(best->id, {o.time, o.source, o.pose, false,
-                             Format("outlier: %.3f m from the estimate", d_best)});
+    const std::string id = best->id;  // Track may add an entity (and move the others)
+    scene_.Record(
+        id, {o.time, o.source, o.pose, false, Format("outlier: %.3f m from the estimate", d_best)});
     Track(o);  // a real move shows up again and again: it becomes a new entity
-    return {Verdict::kOutlier, best->id, d_best};
+    return {Verdict::kOutlier, id, d_best};
   }
   return Track(o);
 }

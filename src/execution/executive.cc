@@ -48,8 +48,7 @@ int BoundarySample(const wholebody::InvocationPlan& plan, double tau) {
 }  // namespace
 
 Executive::Executive(const robot::Model& model, robot::RobotBackend& robot,
-                     scene::ObservationSource& camera, RunLog& log,
-                     const ExecutiveOptions& options)
+                     scene::ObservationSource& camera, RunLog& log, const ExecutiveOptions& options)
     : model_(model),
       robot_(robot),
       camera_(camera),
@@ -88,11 +87,21 @@ void Executive::LogEvents(const robot::RobotState& state) {
   for (const robot::RobotEvent& e : state.events) {
     const char* kind = "";
     switch (e.kind) {
-      case robot::RobotEvent::Kind::kPlanActivated: kind = "activation"; break;
-      case robot::RobotEvent::Kind::kPlanCompleted: kind = "completion"; break;
-      case robot::RobotEvent::Kind::kGripperCommand: kind = "gripper_command"; break;
-      case robot::RobotEvent::Kind::kGripperSettled: kind = "gripper_settled"; break;
-      case robot::RobotEvent::Kind::kStopped: kind = "stopped"; break;
+      case robot::RobotEvent::Kind::kPlanActivated:
+        kind = "activation";
+        break;
+      case robot::RobotEvent::Kind::kPlanCompleted:
+        kind = "completion";
+        break;
+      case robot::RobotEvent::Kind::kGripperCommand:
+        kind = "gripper_command";
+        break;
+      case robot::RobotEvent::Kind::kGripperSettled:
+        kind = "gripper_settled";
+        break;
+      case robot::RobotEvent::Kind::kStopped:
+        kind = "stopped";
+        break;
     }
     LogRecord r(kind, e.time);
     r.Add("plan", static_cast<double>(e.plan_id));
@@ -132,7 +141,8 @@ bool Executive::Scan(const std::vector<std::string>& needed, std::string* failur
   for (int h = 0; h <= headings; ++h) {
     for (double t = 0; t < options_.scan_settle; t += options_.tick) {
       if (!Tick(&state)) {
-        *failure = "watchdog: no robot report for " + std::to_string(options_.report_timeout) + " s";
+        *failure =
+            "watchdog: no robot report for " + std::to_string(options_.report_timeout) + " s";
         return false;
       }
     }
@@ -144,8 +154,8 @@ bool Executive::Scan(const std::vector<std::string>& needed, std::string* failur
     VectorXd z1 = z0;
     z1[2] += options_.scan_step;
     std::vector<int> index;
-    robot::TimedPlan turn = wholebody::TimePath(model_, {z0, z1}, {}, VectorXd::Zero(model_.nz()),
-                                                0.0, &index);
+    robot::TimedPlan turn =
+        wholebody::TimePath(model_, {z0, z1}, {}, VectorXd::Zero(model_.nz()), 0.0, &index);
     turn.id = next_plan_id_++;
     turn.start_time = robot_.now();
     robot_.Send(turn, turn.start_time);
@@ -154,7 +164,8 @@ bool Executive::Scan(const std::vector<std::string>& needed, std::string* failur
                    .Add("missing", static_cast<int>(still.size())));
     while (robot_.now() < turn.end_time() + 0.05) {
       if (!Tick(&state)) {
-        *failure = "watchdog: no robot report for " + std::to_string(options_.report_timeout) + " s";
+        *failure =
+            "watchdog: no robot report for " + std::to_string(options_.report_timeout) + " s";
         return false;
       }
     }
@@ -202,8 +213,8 @@ RunResult Executive::Run(const assembly::Goal& goal,
     grounding_options.robot_position = state.z.head<2>();
     grounding::InvocationTargets targets;
     try {
-      targets = grounding::CompileInvocation(inv, asset, estimator_.scene(), objects,
-                                             grounding_options);
+      targets =
+          grounding::CompileInvocation(inv, asset, estimator_.scene(), objects, grounding_options);
     } catch (const Error& e) {
       return fail(std::string("planning failure: ") + e.what());
     }
@@ -219,6 +230,7 @@ RunResult Executive::Run(const assembly::Goal& goal,
                    .Add("invocation", inv.id)
                    .Add("status", wholebody::StatusName(source.summary.status))
                    .Add("message", source.summary.message)
+                   .Add("duration", source.plan.duration())
                    .Add("ms", Ms(t0)));
     if (source.summary.status != wholebody::Status::kOk) {
       return fail("planning failure: " + inv.id + ": " + source.summary.message);
@@ -261,6 +273,14 @@ RunResult Executive::Run(const assembly::Goal& goal,
           settled = false;
         } else if (e.kind == Kind::kGripperSettled && e.arm == arm) {
           settled = true;
+          // A closed gripper that holds nothing has missed (or dropped) the object.
+          if (!object.empty() && estimator_.attached(object) && e.value < options_.empty_grip) {
+            robot_.Stop();
+            char what[160];
+            std::snprintf(what, sizeof(what), "drop: the gripper closed to %.1f mm: it holds no %s",
+                          1e3 * e.value, object.c_str());
+            return fail(what);
+          }
         } else if (e.kind == Kind::kStopped) {
           return fail("the robot stopped");
         }
@@ -276,8 +296,7 @@ RunResult Executive::Run(const assembly::Goal& goal,
                       "the plan's end)",
                       inv.id.c_str(), static_cast<unsigned long long>(source.plan.id),
                       state.progress, completed ? "completed" : "not completed",
-                      settled ? "settled" : "moving",
-                      model_.config_names()[worst].c_str(),
+                      settled ? "settled" : "moving", model_.config_names()[worst].c_str(),
                       std::abs(source.plan.z.back()[worst] - state.z[worst]));
         return fail(what);
       }
@@ -299,15 +318,35 @@ RunResult Executive::Run(const assembly::Goal& goal,
         continue;
       }
       const Eigen::Vector2d delta = (now.anchors.g - source_targets.anchors.g).head<2>();
-      if (delta.norm() <= options_.replan_threshold) continue;
-      last_replan = state.time;
+      const double object_shift = (now.anchors.a - source_targets.anchors.a).norm();
       const double tau = state.time + options_.commit_horizon - source.plan.start_time;
       const int boundary = BoundarySample(source, tau);
       if (boundary < 0) continue;  // nothing left to change
+      // Before the grasp a revised object estimate matters as much as the destination: the
+      // whole invocation is recompiled from the current estimates. After it, only the
+      // destination can move: its shift retargets the unexecuted part (paper: endpoint update).
+      const bool before_grasp = boundary < source.problem.first_transport;
+      if (delta.norm() <= options_.replan_threshold &&
+          !(before_grasp && object_shift > options_.replan_threshold)) {
+        continue;
+      }
+      last_replan = state.time;
+      // Once the release is committed the destination no longer matters.
+      bool released = false;
+      for (const wholebody::GripperEvent& g : source.problem.gripper) {
+        released |= g.arm == arm && g.sample <= boundary &&
+                    g.sample > source.problem.first_transport &&
+                    g.opening > 0.5 * model_.arms()[arm].max_opening;
+      }
+      if (released) continue;
       const int M = static_cast<int>(source_targets.samples.size());
       const int j = std::clamp(boundary - source.problem.first_transport, 0, M - 1);
-      const grounding::RetargetResult revised =
-          grounding::Retarget(source_targets, source_targets.samples[j].s, delta);
+      grounding::RetargetResult revised;
+      if (before_grasp) {
+        revised.targets = now;
+      } else {
+        revised = grounding::Retarget(source_targets, source_targets.samples[j].s, delta);
+      }
       LogRecord req("solve_request", state.time);
       req.Add("invocation", inv.id)
           .Add("kind", "replan")
@@ -316,10 +355,18 @@ RunResult Executive::Run(const assembly::Goal& goal,
       for (const auto& [id, rev] : now.consumed) req.Add("consumed:" + id, rev);
       log_.Write(req);
       const auto t1 = std::chrono::steady_clock::now();
+      // The real-time replan (few iterations) first; if it does not meet the targets yet, the
+      // same replan run to convergence.
       wholebody::InvocationPlan replan;
       try {
         replan = wholebody::Replan(model_, source, revised.targets, estimator_.scene(), boundary,
                                    options_.solve);
+        if (replan.summary.status == wholebody::Status::kNotConverged) {
+          wholebody::SolveOptions full = options_.solve;
+          full.replan_iterations = 0;
+          replan = wholebody::Replan(model_, source, revised.targets, estimator_.scene(), boundary,
+                                     full);
+        }
       } catch (const Error& e) {
         replan.summary.status = wholebody::Status::kNotConverged;
         replan.summary.message = e.what();
@@ -332,18 +379,20 @@ RunResult Executive::Run(const assembly::Goal& goal,
                      .Add("kind", "replan")
                      .Add("status", wholebody::StatusName(replan.summary.status))
                      .Add("message", replan.summary.message)
+                     .Add("duration", replan.plan.duration())
                      .Add("ms", ms));
       if (replan.summary.status != wholebody::Status::kOk) {
         ++result.replans_failed;
         if (++failures > options_.replan_failures_allowed) {
-          return fail("planning failure: " + std::to_string(failures) + " replans failed: " +
-                      replan.summary.message);
+          return fail("planning failure: " + std::to_string(failures) +
+                      " replans failed: " + replan.summary.message);
         }
         continue;  // keep the last good plan
       }
       failures = 0;
       replan.plan.id = next_plan_id_++;
-      const double switch_time = replan.plan.start_time + replan.plan.t[replan.plan_index[boundary]];
+      const double switch_time =
+          replan.plan.start_time + replan.plan.t[replan.plan_index[boundary]];
       if (switch_time < robot_.now()) continue;  // too late: the boundary has passed
       try {
         robot_.Send(replan.plan, switch_time);

@@ -23,15 +23,23 @@ struct ExecutiveOptions {
   /// Replan when the release anchor compiled from the current estimates has moved by more than
   /// this [m] from the one the active plan was made for.
   double replan_threshold = 0.01;
-  double replan_period = 0.1;  ///< [s] at most one progress-triggered replan per period
-  bool visual_updates = true;  ///< false: plans are never revised after they start
-  double report_timeout = 0.5;  ///< [s] without a fresh robot report the robot is stopped
-  double scan_settle = 0.6;     ///< [s] observing at each scan heading
-  double scan_step = 0.8;       ///< [rad] base turn between scan headings
-  double invocation_timeout = 150;  ///< [s] of robot clock per invocation
+  double replan_period = 0.1;        ///< [s] at most one progress-triggered replan per period
+  bool visual_updates = true;        ///< false: plans are never revised after they start
+  double report_timeout = 0.5;       ///< [s] without a fresh robot report the robot is stopped
+  double scan_settle = 0.6;          ///< [s] observing at each scan heading
+  double scan_step = 0.8;            ///< [rad] base turn between scan headings
+  double invocation_timeout = 150;   ///< [s] of robot clock per invocation
   int replan_failures_allowed = 20;  ///< consecutive failed replans before the run fails
+  /// [m] a gripper that settles closed below this opening holds nothing (a missed grasp or a
+  /// drop).
+  double empty_grip = 0.004;
   wholebody::SolveOptions solve;
-  EstimatorOptions estimator;
+  EstimatorOptions estimator = DefaultEstimator();
+  static EstimatorOptions DefaultEstimator() {
+    EstimatorOptions e;
+    e.drift = 0.005;  // resting objects: estimates settle to a few millimetres of jitter
+    return e;
+  }
 };
 
 /// How a run ended.
@@ -60,8 +68,8 @@ struct RunResult {
 /// starts from the measured state and the retained estimates.
 class Executive {
  public:
-  Executive(const robot::Model& model, robot::RobotBackend& robot,
-            scene::ObservationSource& camera, RunLog& log, const ExecutiveOptions& options = {});
+  Executive(const robot::Model& model, robot::RobotBackend& robot, scene::ObservationSource& camera,
+            RunLog& log, const ExecutiveOptions& options = {});
 
   RunResult Run(const assembly::Goal& goal, const std::vector<assembly::AssetEntry>& skills,
                 const std::map<std::string, skill::ObjectModel>& objects);

@@ -79,9 +79,9 @@ RunLog::~RunLog() {
 
 void RunLog::Write(const LogRecord& record) {
   const std::string line = record.text() + "}\n";
-  SAKI_THROW_UNLESS(std::fwrite(line.data(), 1, line.size(), f_) == line.size() &&
-                        std::fflush(f_) == 0,
-                    file_.string() + ": writing the run log failed: " + std::strerror(errno));
+  SAKI_THROW_UNLESS(
+      std::fwrite(line.data(), 1, line.size(), f_) == line.size() && std::fflush(f_) == 0,
+      file_.string() + ": writing the run log failed: " + std::strerror(errno));
   ++records_;
 }
 

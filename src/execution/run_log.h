@@ -18,7 +18,9 @@ class LogRecord {
   LogRecord& Add(std::string_view key, int value);
   LogRecord& Add(std::string_view key, bool value);
   LogRecord& Add(std::string_view key, std::string_view value);
-  LogRecord& Add(std::string_view key, const char* value) { return Add(key, std::string_view(value)); }
+  LogRecord& Add(std::string_view key, const char* value) {
+    return Add(key, std::string_view(value));
+  }
   LogRecord& Add(std::string_view key, const Eigen::VectorXd& values);
   /// The record as one line of JSON (no newline).
   const std::string& text() const { return text_; }

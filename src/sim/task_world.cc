@@ -232,6 +232,18 @@ World LoadTaskWorld(const TaskLayout& layout, const std::filesystem::path& dir) 
   return world;
 }
 
+bool Resting(const TaskLayout& layout, const World& world) {
+  for (const TaskObject& o : layout.objects) {
+    if (!o.free) continue;
+    const mjtNum* v = world.data()->cvel + 6 * world.BodyId(o.body);
+    if (Eigen::Vector3d(v[3], v[4], v[5]).norm() >= 0.05 ||
+        Eigen::Vector3d(v[0], v[1], v[2]).norm() >= 0.5) {
+      return false;
+    }
+  }
+  return true;
+}
+
 TaskCheck CheckTask(const TaskLayout& layout, const World& world) {
   TaskCheck check;
   if (layout.task == "s4") {

@@ -70,4 +70,8 @@ struct TaskCheck {
 /// 0.05 m/s) with its centre inside the bin's inner volume.
 TaskCheck CheckTask(const TaskLayout& layout, const World& world);
 
+/// Whether every free object of the layout moves slower than 0.05 m/s (linear, at its centre
+/// of mass) and 0.5 rad/s.
+bool Resting(const TaskLayout& layout, const World& world);
+
 }  // namespace saki::sim

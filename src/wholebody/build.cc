@@ -312,9 +312,18 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
   P.spheres = collision.spheres;
   P.body_boxes = collision.body_boxes;
   P.self_pairs = collision.self_pairs;
+  // The manipulated entity moves with the gripper, so it is no obstacle: it is the one bound to
+  // the role the schedule attaches (wherever its estimate is now — a replan after the grasp sees
+  // it in the gripper), else the entity at the start anchor.
   std::string manipulated;
+  for (const grounding::ScheduleEvent& e : targets.schedule) {
+    if (e.kind != skill::ContactEventKind::kAttach || !manipulated.empty()) continue;
+    for (const assembly::Binding& b : targets.bindings) {
+      if (b.role == e.role) manipulated = b.entity;
+    }
+  }
   for (const assembly::Binding& b : targets.bindings) {
-    if (scene.has(b.entity) &&
+    if (manipulated.empty() && scene.has(b.entity) &&
         (scene.entity(b.entity).estimate.pose.translation() - targets.anchors.a).norm() < 1e-9) {
       manipulated = b.entity;
     }
