@@ -193,6 +193,9 @@ RunResult Executive::Run(const assembly::Goal& goal,
   }
   std::string failure;
   if (!Scan(needed, &failure)) return fail(failure);
+  auto key = [&](const robot::RobotState& st, const std::string& label) {
+    if (options_.on_key_moment) options_.on_key_moment(st, label);
+  };
 
   // 2. Assembly on the observed scene.
   robot::RobotState state = robot_.Report();
@@ -238,6 +241,7 @@ RunResult Executive::Run(const assembly::Goal& goal,
     source.plan.id = next_plan_id_++;
     source.plan.start_time = robot_.now();
     robot_.Send(source.plan, source.plan.start_time);
+    key(state, inv.id + " start");
     log_.Write(LogRecord("promotion", robot_.now())
                    .Add("plan", static_cast<double>(source.plan.id))
                    .Add("invocation", inv.id));
@@ -249,6 +253,7 @@ RunResult Executive::Run(const assembly::Goal& goal,
     int failures = 0;
     double last_replan = -1e9;
     const double started = robot_.now();
+    double next_key = started + options_.key_period;
     const int arm = source.problem.arm;  // the model arm index the plan drives
     while (!(completed && settled)) {
       if (!Tick(&state)) {
@@ -268,6 +273,7 @@ RunResult Executive::Run(const assembly::Goal& goal,
           completed = true;
         } else if (e.kind == Kind::kGripperCommand && e.arm == arm && !object.empty()) {
           const bool closing = e.value < 0.5 * model_.arms()[arm].max_opening;
+          key(state, closing ? "grasp" : "release");
           if (closing && !estimator_.attached(object)) estimator_.Attach(object);
           if (!closing && estimator_.attached(object)) estimator_.Detach(object);
           settled = false;
@@ -286,6 +292,10 @@ RunResult Executive::Run(const assembly::Goal& goal,
         }
       }
       if (source.plan.gripper.empty()) settled = true;
+      if (options_.key_period > 0 && state.time >= next_key) {
+        next_key = state.time + options_.key_period;
+        key(state, "t = " + std::to_string(static_cast<int>(std::round(state.time))) + " s");
+      }
       if (state.time - started > options_.invocation_timeout) {
         // Where the robot is furthest from the plan's end (what keeps it from settling).
         Eigen::Index worst = 0;
@@ -408,6 +418,7 @@ RunResult Executive::Run(const assembly::Goal& goal,
       pending = std::move(replan);
     }
     ++result.invocations_completed;
+    key(state, inv.id + " done");
     log_.Write(LogRecord("invocation", robot_.now()).Add("completed", inv.id));
   }
   result.completed = true;

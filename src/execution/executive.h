@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -34,6 +35,10 @@ struct ExecutiveOptions {
   /// drop).
   double empty_grip = 0.004;
   wholebody::SolveOptions solve;
+  /// Called at the moments worth a picture (scan done, each invocation's start, each gripper
+  /// command, each invocation's end, the run's end) with the robot's state and a label.
+  std::function<void(const robot::RobotState&, const std::string&)> on_key_moment;
+  double key_period = 0;  ///< [s] also call on_key_moment this often while executing (0: never)
   EstimatorOptions estimator = DefaultEstimator();
   static EstimatorOptions DefaultEstimator() {
     EstimatorOptions e;

@@ -119,6 +119,7 @@ void MujocoBackend::ControlStep() {
   const auto& dadr = world_.dof_address();
   qacc_.setZero();
   double base_error = 0, yaw_error = 0, joint_error_max = 0, joint_error_sq = 0;
+  int worst_joint = -1;
   bool settled = true;
   for (int i = 0; i < nz_; ++i) {
     double e = z_d_[i] - d->qpos[qadr[i]];
@@ -130,7 +131,10 @@ void MujocoBackend::ControlStep() {
     } else if (i == 2) {
       yaw_error = std::abs(e);
     } else {
-      joint_error_max = std::max(joint_error_max, std::abs(e));
+      if (std::abs(e) > joint_error_max) {
+        joint_error_max = std::abs(e);
+        worst_joint = i;
+      }
       joint_error_sq += e * e;
     }
     settled = settled && std::abs(e) < options_.settle_position &&
@@ -153,7 +157,11 @@ void MujocoBackend::ControlStep() {
     joint_count_ += nz_ - 3;
     stats_.max_base_position = std::max(stats_.max_base_position, base_error);
     stats_.max_base_yaw = std::max(stats_.max_base_yaw, yaw_error);
-    stats_.max_joint = std::max(stats_.max_joint, joint_error_max);
+    if (joint_error_max > stats_.max_joint) {
+      stats_.max_joint = joint_error_max;
+      stats_.max_joint_index = worst_joint;
+      stats_.max_joint_time = t;
+    }
     stats_.rms_base_position = std::sqrt(sum_base_ / stats_.samples);
     stats_.rms_base_yaw = std::sqrt(sum_yaw_ / stats_.samples);
     stats_.rms_joint = std::sqrt(sum_joint_ / joint_count_);

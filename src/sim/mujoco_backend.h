@@ -20,6 +20,8 @@ struct TrackingStats {
   double max_base_yaw = 0;       ///< [rad]
   double rms_joint = 0;          ///< [rad] over all arm joints and steps
   double max_joint = 0;          ///< [rad]
+  int max_joint_index = -1;      ///< the entry of z where max_joint occurred
+  double max_joint_time = 0;     ///< [s] and when
 };
 
 /// The simulated robot: a RobotBackend that steps a World's physics.

@@ -211,9 +211,20 @@ std::filesystem::path WriteTaskWorld(const TaskLayout& layout, const std::filesy
          "diffuse=\"0.3 0.3 0.3\" castshadow=\"false\"/>\n"
       << "    <geom name=\"floor\" type=\"plane\" size=\"20 20 0.1\" material=\"floor_mat\"/>\n";
   for (const TaskObject& o : layout.objects) WriteObject(out, o);
-  out << "    <camera name=\"overview\" pos=\"-1.5 -3.5 3.2\" xyaxes=\"0.92 -0.39 0 0.25 0.6 "
-         "0.76\" "
-         "fovy=\"55\"/>\n  </worldbody>\n</mujoco>\n";
+  // An overview camera looking down at the middle of the layout from the robot's side.
+  Eigen::Vector3d centre(layout.robot_start.x(), layout.robot_start.y(), 0.4);
+  for (const TaskObject& o : layout.objects) centre += o.pose.translation();
+  centre /= static_cast<double>(layout.objects.size() + 1);
+  Eigen::Vector2d back =
+      Eigen::Vector2d(layout.robot_start.x(), layout.robot_start.y()) - centre.head<2>();
+  if (back.norm() < 1e-6) back = Eigen::Vector2d(-1, 0);
+  back.normalize();
+  const Eigen::Vector3d eye = centre + Eigen::Vector3d(3.2 * back.x(), 3.2 * back.y(), 3.0);
+  const Eigen::Vector3d forward = (centre - eye).normalized();
+  const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d up = right.cross(forward);
+  out << "    <camera name=\"overview\" pos=\"" << Vec(eye) << "\" xyaxes=\"" << Vec(right) << " "
+      << Vec(up) << "\" fovy=\"60\"/>\n  </worldbody>\n</mujoco>\n";
   const std::filesystem::path file = dir / "world.xml";
   std::ofstream f(file);
   f << out.str();

@@ -329,7 +329,8 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
     }
   }
   auto near_targets = [&](const Box& box, skill::ArmChoice which) {
-    const Box inflated{box.pose, box.half_size + Vector3d::Constant(0.15), box.name};
+    const Box inflated{box.pose, box.half_size + Vector3d::Constant(options.contact_reach),
+                       box.name};
     for (const grounding::TargetSample& s : targets.samples) {
       const ArmTarget* t = TargetOf(s, which);
       if (t == nullptr) continue;

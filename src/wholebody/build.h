@@ -27,6 +27,10 @@ struct BuildOptions {
   bool view = true;          ///< turn the head camera toward the destination during transfer
   Weights weights;
   double clearance_margin = 0.03;
+  /// [m] an entity that an arm's TCP targets come this close to (a container it releases into,
+  /// a board it wipes) does not constrain that arm's gripper; farther ones (the table under a
+  /// grasped can) do.
+  double contact_reach = 0.03;
 };
 
 /// A gripper command at a sample (timed when the path is retimed).

@@ -20,6 +20,15 @@ std::vector<Vector3d> Chain(const Vector3d& centre, const Vector3d& axis, double
   return out;
 }
 
+// Whether `body` is one of the arm's fingers: the body that carries one of its finger joints
+// (MJCF names "<arm>_finger_*" by the robot's convention, see assets/robots/ranger_nero.xml).
+bool IsFingerBody(const robot::Model& model, int arm, const std::string& body) {
+  for (const std::string& joint : model.arms()[arm].finger_joints) {
+    if (joint == body) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 RobotCollision RobotCollisionModel(const robot::Model& model) {
@@ -63,14 +72,25 @@ RobotCollision RobotCollisionModel(const robot::Model& model) {
       box.ignore_groups = (1u << Problem::kGroupBody) | (1u << Problem::kGroupLeftShoulder) |
                           (1u << Problem::kGroupRightShoulder);
       out.body_boxes.push_back(box);
-      int axis = 0;
-      half.maxCoeff(&axis);
-      Vector3d rest = half;
-      rest[axis] = 0;
-      const double r = rest.maxCoeff();
-      const double along = std::max(0.0, half[axis] - r);
-      for (const Vector3d& p : Chain(c, R.col(axis), along, std::max(r, 1e-3)))
-        add(p, r, geom.name);
+      // Against scene boxes: spheres of the smallest half size r on the perimeter of a grid in
+      // the plane of the two larger axes, inset by 0.7 r, at most r apart: the box's faces
+      // normal to that plane lie inside the spheres (within 0.3 r), its corners at mid-plane
+      // too, so a wall the box meets face-on is seen (a chain along one axis missed the
+      // chassis's corners by up to 10 cm).
+      int small = 0;
+      half.minCoeff(&small);
+      const int a1 = (small + 1) % 3, a2 = (small + 2) % 3;
+      const double r = std::max(half[small], 1e-3);
+      const double e1 = std::max(0.0, half[a1] - 0.7 * r), e2 = std::max(0.0, half[a2] - 0.7 * r);
+      const int n1 = std::max(1, static_cast<int>(std::ceil(2 * e1 / r))) + 1;
+      const int n2 = std::max(1, static_cast<int>(std::ceil(2 * e2 / r))) + 1;
+      for (int i = 0; i < n1; ++i) {
+        for (int j = 0; j < n2; ++j) {
+          if (i != 0 && i != n1 - 1 && j != 0 && j != n2 - 1) continue;  // perimeter only
+          const double u = -e1 + 2 * e1 * i / (n1 - 1), v = -e2 + 2 * e2 * j / (n2 - 1);
+          add(c + R.col(a1) * u + R.col(a2) * v, r, geom.name);
+        }
+      }
       continue;
     }
     switch (geom.shape) {
@@ -86,9 +106,29 @@ RobotCollision RobotCollisionModel(const robot::Model& model) {
               geom.name);
         }
         break;
-      case Shape::kBox:
-        add(c, geom.size.norm(), geom.name);
+      case Shape::kBox: {
+        // A chain along the longest axis with the cross-section's half diagonal as radius
+        // (tighter than one bounding sphere: a finger pad is 2 cm thick, not 8 cm).
+        int axis = 0;
+        geom.size.maxCoeff(&axis);
+        Vector3d rest = geom.size;
+        rest[axis] = 0;
+        const double r = rest.norm();
+        Vector3d centre = c;
+        // A finger's pad slides outward as the gripper opens: model it at the open width (the
+        // widest the fingers get), offset from the gripper axis along the pad's side.
+        if (arm_index >= 0 && IsFingerBody(model, arm_index, geom.body_name)) {
+          const Vector3d side(c.x(), c.y(), 0.0);
+          if (side.norm() > 1e-9) {
+            centre += side.normalized() * (0.5 * model.arms()[arm_index].max_opening);
+          }
+        }
+        for (const Vector3d& p :
+             Chain(centre, R.col(axis), std::max(0.0, geom.size[axis] - r), std::max(r, 1e-3))) {
+          add(p, r, geom.name);
+        }
         break;
+      }
       case Shape::kOther:
         add(c, geom.size.maxCoeff(), geom.name);
         break;

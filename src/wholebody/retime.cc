@@ -46,7 +46,13 @@ struct Path {
   std::vector<VectorXd> dd2;  // and the start of the segment after
 };
 
-Path MakePath(const std::vector<VectorXd>& q, const VectorXd& vmax) {
+// With a moving start (v_start ≠ 0) the first tangent is the start velocity's direction, scaled
+// so that its largest coordinate moves at full speed: the path leaves the first waypoint the way
+// the robot is moving (a Hermite segment that bulges toward the next waypoint), so the profile
+// can start at exactly v_start instead of a velocity the first segment cannot reconcile with
+// it. *start_speed receives ṡ at the start (0 at rest).
+Path MakePath(const std::vector<VectorXd>& q, const VectorXd& vmax, const VectorXd& v_start,
+              double* start_speed) {
   const int N = static_cast<int>(q.size());
   Path p;
   p.du.resize(N - 1);
@@ -64,6 +70,12 @@ Path MakePath(const std::vector<VectorXd>& q, const VectorXd& vmax) {
     } else if (has_left) {
       p.d[i] = (q[i] - q[i - 1]) / p.du[i - 1];
     }
+  }
+  *start_speed = 0;
+  const double s0 = v_start.cwiseAbs().cwiseQuotient(vmax).maxCoeff();
+  if (s0 > 1e-9 && p.du[0] > 0) {
+    p.d[0] = v_start / s0;
+    *start_speed = s0;
   }
   // Second derivatives of the Hermite segments at their ends (a cubic's is linear: these are its
   // extremes over the segment).
@@ -311,15 +323,13 @@ RetimeResult Retime(const std::vector<VectorXd>& q, const VectorXd& vmax, const 
                     const VectorXd& v_start) {
   CheckInput(q, vmax, amax, v_start);
   const int N = static_cast<int>(q.size()), D = static_cast<int>(vmax.size());
-  const Path path = MakePath(q, vmax);
+  double start_speed = 0;
+  const Path path = MakePath(q, vmax, v_start, &start_speed);
   const Grid grid{path.d, path.dd, path.dd2, path.du};
   // The profile is planned a hair inside the limits so that a plan exactly consistent with it
   // passes the exact check.
   const VectorXd vplan = vmax * (1 - 1e-6), aplan = amax * (1 - 1e-6);
-  double x0 = 0;  // the start speed: the start velocity projected on the tangent
-  if (path.d[0].squaredNorm() > 0 && v_start.squaredNorm() > 0) {
-    x0 = std::pow(std::max(0.0, v_start.dot(path.d[0]) / path.d[0].squaredNorm()), 2);
-  }
+  const double x0 = start_speed * start_speed;  // the profile starts at v_start
   Toppra toppra(grid, aplan, x0, VelocityCaps(grid, vplan, aplan));
   // Per segment: the acceleration a ramp may use and the speed² cap of its two ends (fixed by
   // the path; the repair's caps only lower the profile).
@@ -416,7 +426,8 @@ double TimeOptimalDuration(const std::vector<VectorXd>& q, const VectorXd& vmax,
                            const VectorXd& amax, const VectorXd& v_start, int subdivisions) {
   CheckInput(q, vmax, amax, v_start);
   SAKI_THROW_UNLESS(subdivisions >= 1, "TimeOptimalDuration: subdivisions must be positive");
-  const Path path = MakePath(q, vmax);
+  double start_speed = 0;
+  const Path path = MakePath(q, vmax, v_start, &start_speed);
   const int N = static_cast<int>(q.size());
   Grid grid;
   for (int i = 0; i + 1 < N; ++i) {
@@ -442,10 +453,7 @@ double TimeOptimalDuration(const std::vector<VectorXd>& q, const VectorXd& vmax,
   grid.d.push_back(path.d[N - 1]);
   grid.c.push_back(path.dd[N - 1]);
   grid.c2.push_back(path.dd[N - 1]);
-  double x0 = 0;
-  if (path.d[0].squaredNorm() > 0 && v_start.squaredNorm() > 0) {
-    x0 = std::pow(std::max(0.0, v_start.dot(path.d[0]) / path.d[0].squaredNorm()), 2);
-  }
+  const double x0 = start_speed * start_speed;
   const Toppra toppra(grid, amax, x0, VelocityCaps(grid, vmax, amax));
   const std::vector<double>& x = toppra.x();
   double T = 0;
