@@ -188,6 +188,11 @@
   <contact>
     <exclude body1="torso" body2="left_link2"/>
     <exclude body1="torso" body2="right_link2"/>
+    <!-- The shoulder's second link against its own mount: the primitive shapes overlap at large
+         j2 where the real joint's housing does not (found by the S4 runs: the arm could not
+         settle with link2 pressed on the mount). -->
+    <exclude body1="left_arm_mount" body2="left_link2"/>
+    <exclude body1="right_arm_mount" body2="right_link2"/>
     <exclude body1="left_link3" body2="left_link5"/>
     <exclude body1="right_link3" body2="right_link5"/>
     <exclude body1="left_link5" body2="left_link7"/>

@@ -132,7 +132,7 @@ void WriteObject(std::ostream& out, const TaskObject& o) {
   if (o.free) out << "      <freejoint name=\"" << o.body << "_free\"/>\n";
   const std::string material = "material=\"" + o.body + "_mat\"";
   const std::string mass =
-      o.free ? " mass=\"" + std::to_string(o.mass) + "\" condim=\"4\" friction=\"1.0 0.02 0.002\""
+      o.free ? " mass=\"" + std::to_string(o.mass) + "\" condim=\"6\" friction=\"1.0 0.02 0.002\""
              : " friction=\"0.8 0.01 0.001\"";
   const Eigen::VectorXd& s = o.geometry.size;
   if (o.geometry.shape == scene::Shape::kCylinder) {
