@@ -2,7 +2,7 @@ add_executable(saki main.cc robot_commands.cc render_command.cc sim_command.cc s
                     plan_commands.cc format_commands.cc run_command.cc)
 target_include_directories(saki PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(saki PRIVATE ${SAKI_WARNINGS})
-target_link_libraries(saki PRIVATE saki::execution saki::wholebody saki::grounding saki::assembly saki::scene saki::sim saki::robot
+target_link_libraries(saki PRIVATE saki::eval saki::execution saki::wholebody saki::grounding saki::assembly saki::scene saki::sim saki::robot
                                    saki::skill saki::perception saki::core
                                    CLI11::CLI11 mujoco::mujoco)
 set_target_properties(saki PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -15,5 +15,6 @@ void AddSkillCommands(CLI::App& app);
 void AddPlanCommands(CLI::App& app);
 void AddFormatCommands(CLI::App& app);
 void AddRunCommand(CLI::App& app);
+void AddEvalCommand(CLI::App& app);
 
 }  // namespace saki::cli

@@ -3,20 +3,49 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 
-#include "assembly/assembly.h"
 #include "cli/commands.h"
 #include "core/assets.h"
-#include "execution/executive.h"
-#include "execution/run_log.h"
-#include "sim/image.h"
-#include "sim/mujoco_backend.h"
-#include "sim/renderer.h"
-#include "sim/simulated_camera.h"
+#include "eval/statistics.h"
+#include "eval/trial.h"
 #include "sim/task_world.h"
 
 namespace saki::cli {
+namespace {
+
+struct TrialFlags {
+  std::string world = "s4";
+  std::uint64_t seed = 0;
+  bool no_visual_updates = false;
+  std::string out;
+  std::string skills, objects;
+};
+
+void AddTrialFlags(CLI::App* cmd, TrialFlags* f, const char* world_flag) {
+  f->skills = core::AssetPath("skills").string();
+  f->objects = core::AssetPath("objects").string();
+  cmd->add_option(world_flag, f->world, "Task world")
+      ->check(CLI::IsMember(sim::TaskNames()))
+      ->capture_default_str();
+  cmd->add_option("--seed", f->seed, "Layout and sensor-noise seed (of the first trial)")
+      ->capture_default_str();
+  cmd->add_flag("--no-visual-updates", f->no_visual_updates,
+                "Never revise a plan after it started (the ablation)");
+  cmd->add_option("--skills", f->skills, "Folder of prepared skills")->capture_default_str();
+  cmd->add_option("--objects", f->objects, "Folder of object models")->capture_default_str();
+}
+
+void PrintLatency(std::vector<double> ms) {
+  if (ms.empty()) return;
+  std::sort(ms.begin(), ms.end());
+  const int n = static_cast<int>(ms.size());
+  std::printf(", replan median %.2f ms, p99 %.2f ms", eval::Quantile(ms.data(), n, 0.5),
+              eval::Quantile(ms.data(), n, 0.99));
+}
+
+}  // namespace
 
 void AddRunCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
@@ -24,24 +53,12 @@ void AddRunCommand(CLI::App& app) {
       "Run one closed-loop trial in a seeded task world: scan, assemble, plan, execute with visual "
       "updates; prints `outcome: success` or `outcome: failure (<cause>)` (exit 0 when the trial "
       "ran, whatever its outcome; 1 on an error) and writes the run log");
-  struct Options {
-    std::string world = "s4";
-    std::uint64_t seed = 0;
-    bool no_visual_updates = false;
-    std::string out;
-    std::string skills, objects;
+  struct Options : TrialFlags {
     std::string render;
     double render_every = 0;
   };
   auto o = std::make_shared<Options>();
-  o->skills = core::AssetPath("skills").string();
-  o->objects = core::AssetPath("objects").string();
-  cmd->add_option("--world", o->world, "Task world")
-      ->check(CLI::IsMember(sim::TaskNames()))
-      ->capture_default_str();
-  cmd->add_option("--seed", o->seed, "Layout and sensor-noise seed")->capture_default_str();
-  cmd->add_flag("--no-visual-updates", o->no_visual_updates,
-                "Never revise a plan after it started (the ablation)");
+  AddTrialFlags(cmd, o.get(), "--world");
   cmd->add_option("-o,--out", o->out, "Output folder (default out/run/<world>_<seed>)");
   cmd->add_option("--render", o->render,
                   "Folder for key-frame PNGs (overview and head camera at each key moment) and "
@@ -49,100 +66,99 @@ void AddRunCommand(CLI::App& app) {
   cmd->add_option("--render-every", o->render_every,
                   "With --render: also a key frame every this many seconds of robot time")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--skills", o->skills, "Folder of prepared skills")->capture_default_str();
-  cmd->add_option("--objects", o->objects, "Folder of object models")->capture_default_str();
   cmd->callback([o] {
-    const std::filesystem::path dir =
-        o->out.empty()
-            ? std::filesystem::path("out/run") / (o->world + "_" + std::to_string(o->seed))
-            : std::filesystem::path(o->out);
-    const sim::TaskLayout layout = sim::MakeLayout(o->world, o->seed);
-    sim::WriteTaskWorld(layout, dir / "world");
-    sim::World world = sim::LoadTaskWorld(layout, dir / "world");
-    sim::MujocoBackend backend(world);
-    sim::SimulatedCamera camera(world, layout, o->seed * 7919 + 1);
-    execution::RunLog log(dir / "run.log.jsonl");
-    execution::ExecutiveOptions options;
-    options.visual_updates = !o->no_visual_updates;
-    // Key frames: overview (left) beside the head camera (right), 320 × 240 each.
-    std::unique_ptr<sim::Renderer> renderer;
-    std::vector<sim::RgbImage> frames;
-    auto snapshot = [&](const std::string& label) {
-      if (!renderer) return;
-      sim::RgbImage overview, head;
-      renderer->Render(world.data(), world.CameraId("overview"), &overview, nullptr, nullptr);
-      renderer->Render(world.data(), world.CameraId("head_left"), &head, nullptr, nullptr);
-      sim::RgbImage pair(overview.width * 2, overview.height, 3);
-      for (int v = 0; v < overview.height; ++v) {
-        for (int u = 0; u < overview.width; ++u) {
-          for (int c = 0; c < 3; ++c) {
-            pair.at(u, v, c) = overview.at(u, v, c);
-            pair.at(u + overview.width, v, c) = head.at(u, v, c);
-          }
-        }
-      }
-      char name[64];
-      std::snprintf(name, sizeof(name), "%02zu.png", frames.size());
-      sim::WritePng(std::filesystem::path(o->render) / name, pair);
-      std::printf("key frame %s: %s at %.2f s\n", name, label.c_str(), backend.now());
-      frames.push_back(std::move(pair));
-    };
-    if (!o->render.empty()) {
-      std::filesystem::create_directories(o->render);
-      renderer = std::make_unique<sim::Renderer>(world.model(), 320, 240);
-      options.key_period = o->render_every;
-      options.on_key_moment = [&](const robot::RobotState&, const std::string& label) {
-        snapshot(label);
-      };
-    }
-    execution::Executive executive(world.robot(), backend, camera, log, options);
-    const assembly::Goal goal =
-        assembly::LoadGoal(core::AssetPath("goals/" + o->world + ".goal.json"));
-    const execution::RunResult r = executive.Run(goal, assembly::LoadSkillDirectory(o->skills),
-                                                 skill::LoadObjectModels(o->objects));
-    std::string cause = r.failure;
-    if (r.completed) {
-      // Let the objects come to rest (up to 5 s) before the check.
-      sim::TaskCheck check = sim::CheckTask(layout, world);
-      for (double waited = 0; waited < 5.0 && !sim::Resting(layout, world); waited += 0.1) {
-        backend.Advance(0.1);
-      }
-      check = sim::CheckTask(layout, world);
-      std::printf("check: %s\n", check.detail.c_str());
-      if (!check.success) cause = "missed target: " + check.detail;
-    }
-    snapshot("end");
-    if (!frames.empty()) {  // the strip: every key frame pair, top to bottom
-      sim::RgbImage strip(frames[0].width, frames[0].height * static_cast<int>(frames.size()), 3);
-      for (std::size_t f = 0; f < frames.size(); ++f) {
-        std::copy(frames[f].data.begin(), frames[f].data.end(),
-                  strip.data.begin() + static_cast<std::ptrdiff_t>(f * frames[f].data.size()));
-      }
-      sim::WritePng(std::filesystem::path(o->render) / "keyframes.png", strip);
-    }
-    std::vector<double> ms = r.replan_ms;
-    std::sort(ms.begin(), ms.end());
+    eval::TrialOptions t;
+    t.world = o->world;
+    t.seed = o->seed;
+    t.visual_updates = !o->no_visual_updates;
+    t.out = o->out.empty()
+                ? std::filesystem::path("out/run") / (o->world + "_" + std::to_string(o->seed))
+                : std::filesystem::path(o->out);
+    t.skills = o->skills;
+    t.objects = o->objects;
+    t.render = o->render;
+    t.render_every = o->render_every;
+    t.print_key_frames = true;
+    const eval::TrialResult r = eval::RunTrial(t);
+    if (!r.check.empty()) std::printf("check: %s\n", r.check.c_str());
     std::printf(
-        "run: %d invocation(s) completed, %.1f s of robot time, initial solve %.1f ms, "
-        "%d replan(s) (%d failed)",
-        r.invocations_completed, r.robot_time, r.initial_solve_ms, r.replans, r.replans_failed);
-    if (!ms.empty()) {
-      std::printf(", replan median %.2f ms, p99 %.2f ms", ms[ms.size() / 2],
-                  ms[std::min(ms.size() - 1, static_cast<std::size_t>(0.99 * ms.size()))]);
-    }
-    const sim::TrackingStats& tr = backend.tracking();
+        "run: %d invocation(s) completed, %.1f s of robot time, %.1f s wall, initial solve "
+        "%.1f ms, %d replan(s) (%d failed)",
+        r.run.invocations_completed, r.run.robot_time, r.wall_seconds, r.run.initial_solve_ms,
+        r.run.replans, r.run.replans_failed);
+    PrintLatency(r.run.replan_ms);
+    const sim::TrackingStats& tr = r.tracking;
     std::printf(
         "\ntracking: base max %.3f m (RMS %.3f), yaw max %.3f rad, joints max %.3f rad "
-        "(RMS %.3f; %s at %.2f s)\n",
-        tr.max_base_position, tr.rms_base_position, tr.max_base_yaw, tr.max_joint, tr.rms_joint,
-        tr.max_joint_index >= 0 ? world.robot().config_names()[tr.max_joint_index].c_str() : "-",
-        tr.max_joint_time);
-    std::printf("log: %s (%ld records)\n", log.file().c_str(), log.records());
-    if (cause.empty()) {
+        "(RMS %.3f)\n",
+        tr.max_base_position, tr.rms_base_position, tr.max_base_yaw, tr.max_joint, tr.rms_joint);
+    std::printf("log: %s (%ld records)\n", r.log.c_str(), r.log_records);
+    if (r.success) {
       std::printf("outcome: success\n");
     } else {
-      std::printf("outcome: failure (%s)\n", cause.c_str());
+      std::printf("outcome: failure (%s)\n", r.cause.c_str());
     }
+  });
+}
+
+void AddEvalCommand(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand(
+      "eval",
+      "Run seeded closed-loop trials of a suite and report the success rate: every initiated "
+      "trial counts (planning failures, timeouts and crashes are failures); ends with "
+      "`RESULT <suite> <condition> n/N (pct%) [lo, hi]` (Wilson 95 %) and the failure causes");
+  struct Options : TrialFlags {
+    int trials = 15;
+  };
+  auto o = std::make_shared<Options>();
+  AddTrialFlags(cmd, o.get(), "--suite");
+  cmd->add_option("--trials", o->trials, "Number of trials (seeds seed … seed + trials − 1)")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("-o,--out", o->out, "Output folder (default out/eval/<suite>)");
+  cmd->callback([o] {
+    const std::string condition = o->no_visual_updates ? "no_visual_updates" : "prepared";
+    const std::filesystem::path dir = o->out.empty() ? std::filesystem::path("out/eval") / o->world
+                                                     : std::filesystem::path(o->out);
+    int successes = 0;
+    std::map<std::string, int> causes;
+    std::vector<double> replan_ms, wall;
+    for (int i = 0; i < o->trials; ++i) {
+      eval::TrialOptions t;
+      t.world = o->world;
+      t.seed = o->seed + static_cast<std::uint64_t>(i);
+      t.visual_updates = !o->no_visual_updates;
+      t.out = dir / (condition + "_seed" + std::to_string(t.seed));
+      t.skills = o->skills;
+      t.objects = o->objects;
+      eval::TrialResult r;
+      try {
+        r = eval::RunTrial(t);
+      } catch (const std::exception& e) {  // a crashed trial is a failed trial
+        r.success = false;
+        r.cause = std::string("crash: ") + e.what();
+        r.cause_class = "crash";
+      }
+      successes += r.success;
+      if (!r.success) ++causes[r.cause_class];
+      replan_ms.insert(replan_ms.end(), r.run.replan_ms.begin(), r.run.replan_ms.end());
+      wall.push_back(r.wall_seconds);
+      std::printf("trial %d seed %llu: %s%s (%.1f s wall, %d replans)\n", i + 1,
+                  static_cast<unsigned long long>(t.seed),
+                  r.success ? "success" : "failure: ", r.cause.c_str(), r.wall_seconds,
+                  r.run.replans);
+      std::fflush(stdout);
+    }
+    std::sort(wall.begin(), wall.end());
+    std::printf("wall time per trial: median %.1f s", eval::Quantile(wall.data(), o->trials, 0.5));
+    std::sort(replan_ms.begin(), replan_ms.end());
+    std::printf("; %zu replans", replan_ms.size());
+    PrintLatency(replan_ms);
+    std::printf("\n");
+    for (const auto& [cause, count] : causes) std::printf("cause %s: %d\n", cause.c_str(), count);
+    const eval::Interval ci = eval::Wilson(successes, o->trials);
+    std::printf("RESULT %s %s %d/%d (%.0f%%) [%.2f, %.2f]\n", o->world.c_str(), condition.c_str(),
+                successes, o->trials, 100.0 * successes / o->trials, ci.lo, ci.hi);
   });
 }
 

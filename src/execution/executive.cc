@@ -212,6 +212,11 @@ RunResult Executive::Run(const assembly::Goal& goal,
   for (const assembly::Invocation& inv : sequence.invocations) {
     const skill::SkillAsset& asset = AssetOf(inv, skills);
     const std::string object = RoleEntity(inv, asset, skill::RoleKind::kManipulated);
+    const std::string reference = inv.binding(asset.adaptation.goal_anchor).entity;
+    auto reference_xy = [&] {
+      return Eigen::Vector2d(
+          estimator_.scene().entity(reference).estimate.pose.translation().head<2>());
+    };
     grounding::GroundingOptions grounding_options;
     grounding_options.robot_position = state.z.head<2>();
     grounding::InvocationTargets targets;
@@ -244,13 +249,18 @@ RunResult Executive::Run(const assembly::Goal& goal,
     key(state, inv.id + " start");
     log_.Write(LogRecord("promotion", robot_.now())
                    .Add("plan", static_cast<double>(source.plan.id))
-                   .Add("invocation", inv.id));
+                   .Add("invocation", inv.id)
+                   .Add("final_target", Vec3(targets.samples.back().position)));
     grounding::InvocationTargets source_targets = targets;
+    // Where the destination estimate was when the source's targets were made (and the pending
+    // plan's): a later shift of it retargets the unexecuted part.
+    Eigen::Vector2d source_reference = reference_xy(), pending_reference = source_reference;
     std::optional<wholebody::InvocationPlan> pending;  // promoted, not yet reported active
     grounding::InvocationTargets pending_targets;
     std::uint64_t active = 0;
     bool completed = false, settled = false;
     int failures = 0;
+    bool replans_exhausted = false;
     double last_replan = -1e9;
     const double started = robot_.now();
     double next_key = started + options_.key_period;
@@ -267,6 +277,7 @@ RunResult Executive::Run(const assembly::Goal& goal,
           if (pending && pending->plan.id == e.plan_id) {
             source = std::move(*pending);  // active now: the source of the next request
             source_targets = pending_targets;
+            source_reference = pending_reference;
             pending.reset();
           }
         } else if (e.kind == Kind::kPlanCompleted && e.plan_id == source.plan.id) {
@@ -316,7 +327,7 @@ RunResult Executive::Run(const assembly::Goal& goal,
         estimator_.SetAttachedPose(object, X_WE * targets.grasp_X_OE.Inverse(), state.time);
       }
       // Visual update: has the release anchor moved?
-      if (!options_.visual_updates || completed || pending ||
+      if (!options_.visual_updates || completed || pending || replans_exhausted ||
           state.time - last_replan < options_.replan_period || active != source.plan.id) {
         continue;
       }
@@ -327,7 +338,9 @@ RunResult Executive::Run(const assembly::Goal& goal,
       } catch (const Error&) {
         continue;
       }
-      const Eigen::Vector2d delta = (now.anchors.g - source_targets.anchors.g).head<2>();
+      // The destination's shift since the source's targets (the paper's online endpoint update:
+      // the recompiled g would also move with the held object, whose pose enters the layout).
+      const Eigen::Vector2d delta = reference_xy() - source_reference;
       const double object_shift = (now.anchors.a - source_targets.anchors.a).norm();
       const double tau = state.time + options_.commit_horizon - source.plan.start_time;
       const int boundary = BoundarySample(source, tau);
@@ -360,6 +373,7 @@ RunResult Executive::Run(const assembly::Goal& goal,
       LogRecord req("solve_request", state.time);
       req.Add("invocation", inv.id)
           .Add("kind", "replan")
+          .Add("source", static_cast<double>(source.plan.id))
           .Add("boundary", boundary)
           .Add("delta", VectorXd(delta));
       for (const auto& [id, rev] : now.consumed) req.Add("consumed:" + id, rev);
@@ -393,9 +407,13 @@ RunResult Executive::Run(const assembly::Goal& goal,
                      .Add("ms", ms));
       if (replan.summary.status != wholebody::Status::kOk) {
         ++result.replans_failed;
-        if (++failures > options_.replan_failures_allowed) {
-          return fail("planning failure: " + std::to_string(failures) +
-                      " replans failed: " + replan.summary.message);
+        if (++failures >= options_.replan_failures_allowed && !replans_exhausted) {
+          // The budget is spent: the accepted plan runs to its end unrevised.
+          replans_exhausted = true;
+          log_.Write(LogRecord("replan_budget_exhausted", state.time)
+                         .Add("invocation", inv.id)
+                         .Add("failures", failures)
+                         .Add("last", replan.summary.message));
         }
         continue;  // keep the last good plan
       }
@@ -415,6 +433,7 @@ RunResult Executive::Run(const assembly::Goal& goal,
                      .Add("switch_time", switch_time)
                      .Add("final_target", Vec3(revised.targets.samples.back().position)));
       pending_targets = revised.targets;
+      pending_reference = reference_xy();
       pending = std::move(replan);
     }
     ++result.invocations_completed;

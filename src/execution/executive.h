@@ -24,13 +24,15 @@ struct ExecutiveOptions {
   /// Replan when the release anchor compiled from the current estimates has moved by more than
   /// this [m] from the one the active plan was made for.
   double replan_threshold = 0.01;
-  double replan_period = 0.1;        ///< [s] at most one progress-triggered replan per period
-  bool visual_updates = true;        ///< false: plans are never revised after they start
-  double report_timeout = 0.5;       ///< [s] without a fresh robot report the robot is stopped
-  double scan_settle = 0.6;          ///< [s] observing at each scan heading
-  double scan_step = 0.8;            ///< [rad] base turn between scan headings
-  double invocation_timeout = 150;   ///< [s] of robot clock per invocation
-  int replan_failures_allowed = 20;  ///< consecutive failed replans before the run fails
+  double replan_period = 0.1;       ///< [s] at most one progress-triggered replan per period
+  bool visual_updates = true;       ///< false: plans are never revised after they start
+  double report_timeout = 0.5;      ///< [s] without a fresh robot report the robot is stopped
+  double scan_settle = 0.6;         ///< [s] observing at each scan heading
+  double scan_step = 0.8;           ///< [rad] base turn between scan headings
+  double invocation_timeout = 150;  ///< [s] of robot clock per invocation
+  /// Consecutive failed replans after which an invocation stops revising its plan (the accepted
+  /// plan runs on unrevised; the log says so).
+  int replan_failures_allowed = 20;
   /// [m] a gripper that settles closed below this opening holds nothing (a missed grasp or a
   /// drop).
   double empty_grip = 0.004;

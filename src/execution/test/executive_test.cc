@@ -82,5 +82,151 @@ TEST(ExecutiveTest, ALostReportStopsTheRobotWithinTheWatchdogTimeAndTheLogParses
   EXPECT_EQ(last, "outcome");
 }
 
+// Records every plan sent, then forwards it.
+class Recording final : public robot::RobotBackend {
+ public:
+  explicit Recording(robot::RobotBackend& inner) : inner_(inner) {}
+  void Send(const robot::TimedPlan& plan, double switch_time) override {
+    inner_.Send(plan, switch_time);
+    sent.push_back({plan, switch_time});
+  }
+  robot::RobotState Report() override { return inner_.Report(); }
+  void Advance(double seconds) override { inner_.Advance(seconds); }
+  void Stop() override { inner_.Stop(); }
+  double now() const override { return inner_.now(); }
+  struct Sent {
+    robot::TimedPlan plan;
+    double switch_time;
+  };
+  std::vector<Sent> sent;
+
+ private:
+  robot::RobotBackend& inner_;
+};
+
+// The camera, except that from `at` on the bin is reported once 7 cm (+x) from the executive's
+// current estimate, precisely, and never again: a scripted shift of the bin estimate.
+class ShiftsTheBin final : public scene::ObservationSource {
+ public:
+  ShiftsTheBin(scene::ObservationSource& inner, const sim::World& world, double at)
+      : inner_(inner), world_(world), at_(at) {}
+  void Watch(const Executive* executive) { executive_ = executive; }
+  std::vector<scene::Observation> Poll() override {
+    std::vector<scene::Observation> out;
+    for (scene::Observation& o : inner_.Poll()) {
+      if (o.class_name == "bin" && world_.time() >= at_) {
+        if (shifted_ || executive_ == nullptr || !executive_->estimator().scene().has("bin_1")) {
+          continue;
+        }
+        const scene::Entity& bin = executive_->estimator().scene().entity("bin_1");
+        before = bin.estimate.pose.translation();
+        o.pose = core::SE3(bin.estimate.pose.rotation(), before + Eigen::Vector3d(0.07, 0, 0));
+        o.covariance = scene::Matrix6d::Identity() * 1e-10;
+        o.covariance(5, 5) = scene::kUnobservedVariance;
+        shifted_ = true;
+        shift_time = o.time;
+      }
+      out.push_back(o);
+    }
+    return out;
+  }
+  Eigen::Vector3d before = Eigen::Vector3d::Zero();
+  double shift_time = -1;
+
+ private:
+  scene::ObservationSource& inner_;
+  const sim::World& world_;
+  double at_;
+  const Executive* executive_ = nullptr;
+  bool shifted_ = false;
+};
+
+std::vector<nlohmann::json> ReadLog(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::vector<nlohmann::json> records;
+  std::string line;
+  while (std::getline(in, line)) records.push_back(nlohmann::json::parse(line));
+  return records;
+}
+
+TEST(ExecutiveTest, AScriptedBinShiftRetargetsTheActivatedPlanAndKeepsTheCommittedPrefix) {
+  const sim::TaskLayout layout = sim::MakeLayout("s4", 0);
+  const auto dir = std::filesystem::temp_directory_path() / "saki_executive_shift";
+  std::filesystem::remove_all(dir);
+  sim::WriteTaskWorld(layout, dir / "world");
+  sim::World world = sim::LoadTaskWorld(layout, dir / "world");
+  sim::MujocoBackend backend(world);
+  Recording robot(backend);
+  // A noise-free camera: the test is about the scripted shift, not the estimator's jitter (with
+  // noise the plan before the shift was made for an estimate up to replan_threshold away).
+  sim::SimulatedCamera::Options quiet;
+  quiet.outlier_probability = 0;
+  quiet.confusion_probability = 0;
+  quiet.lateral_a = quiet.lateral_b = quiet.depth_c = quiet.depth_e = quiet.depth_bias = 0;
+  quiet.yaw_sigma = 1e-4;
+  sim::SimulatedCamera real(world, layout, 5, quiet);
+  ShiftsTheBin camera(real, world, 12.0);  // during the transport (the grasp is at ~6 s)
+  RunResult r;
+  {
+    RunLog log(dir / "run.log.jsonl");
+    Executive executive(world.robot(), robot, camera, log);
+    camera.Watch(&executive);
+    r = executive.Run(assembly::LoadGoal(core::AssetPath("goals/s4.goal.json")),
+                      assembly::LoadSkillDirectory(core::AssetPath("skills")),
+                      skill::LoadObjectModels(core::AssetPath("objects")));
+  }
+  ASSERT_GT(camera.shift_time, 0) << "the bin was never seen after the shift time";
+  const std::vector<nlohmann::json> log = ReadLog(dir / "run.log.jsonl");
+  // The revision the shift made, the replan that consumed it, and its activation.
+  int shifted_revision = -1;
+  for (const nlohmann::json& j : log) {
+    if (j["type"] == "estimate" && j["entity"] == "bin_1" && j["time"] >= camera.shift_time &&
+        shifted_revision < 0) {
+      shifted_revision = j["revision"];
+    }
+  }
+  ASSERT_GE(shifted_revision, 0) << "the shift made no revision";
+  auto vec = [](const nlohmann::json& f) {
+    return Eigen::Vector3d(f[0].get<double>(), f[1].get<double>(), f[2].get<double>());
+  };
+  Eigen::Vector3d before_target = Eigen::Vector3d::Zero(), after_target = before_target;
+  double promoted = -1;  // the plan of the first replan that consumed the shift
+  bool consumed = false, activated = false;
+  for (const nlohmann::json& j : log) {
+    const double t = j["time"].get<double>();
+    if (j["type"] == "promotion" && t < camera.shift_time) before_target = vec(j["final_target"]);
+    if (t < camera.shift_time) continue;
+    if (!consumed && j["type"] == "solve_request" && j.value("kind", "") == "replan") {
+      consumed = j["consumed:bin_1"].get<int>() >= shifted_revision;
+    } else if (consumed && promoted < 0 && j["type"] == "promotion") {
+      promoted = j["plan"].get<double>();
+      after_target = vec(j["final_target"]);
+    } else if (promoted > 0 && j["type"] == "activation" && j["plan"].get<double>() == promoted) {
+      activated = true;
+    }
+  }
+  EXPECT_TRUE(consumed) << "no replan consumed the shifted revision";
+  ASSERT_GT(promoted, 0) << "no replan after the shift was promoted";
+  EXPECT_TRUE(activated) << "the robot never reported the replacement active";
+  const Eigen::Vector3d moved = after_target - before_target;
+  std::printf("final object target moved (%.4f, %.4f, %.4f) m\n", moved.x(), moved.y(), moved.z());
+  EXPECT_NEAR(moved.head<2>().norm(), 0.07, 0.005);
+  EXPECT_NEAR(moved.x(), 0.07, 0.005);
+  EXPECT_NEAR(moved.z(), 0.0, 1e-9) << "height unchanged";
+  // Every replacement equals the plan it replaced up to its switch time, bit for bit.
+  for (std::size_t i = 1; i < robot.sent.size(); ++i) {
+    const robot::TimedPlan &a = robot.sent[i - 1].plan, &b = robot.sent[i].plan;
+    if (a.start_time != b.start_time) continue;  // a new invocation or the scan: not a replacement
+    const double tau = robot.sent[i].switch_time - b.start_time;
+    for (std::size_t k = 0; k < a.t.size() && a.t[k] <= tau; ++k) {
+      ASSERT_LT(k, b.t.size());
+      ASSERT_EQ(a.t[k], b.t[k]) << "plan " << b.id << " sample " << k;
+      ASSERT_EQ(a.z[k], b.z[k]) << "plan " << b.id << " sample " << k;
+      ASSERT_EQ(a.zdot[k], b.zdot[k]) << "plan " << b.id << " sample " << k;
+    }
+  }
+  std::printf("outcome: %s\n", r.completed ? "completed" : r.failure.c_str());
+}
+
 }  // namespace
 }  // namespace saki::execution

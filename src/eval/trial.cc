@@ -1,0 +1,107 @@
+#include "eval/trial.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+#include "assembly/assembly.h"
+#include "core/assets.h"
+#include "core/error.h"
+#include "execution/run_log.h"
+#include "sim/image.h"
+#include "sim/renderer.h"
+#include "sim/simulated_camera.h"
+#include "sim/task_world.h"
+
+namespace saki::eval {
+
+std::string CauseClass(const std::string& cause) {
+  const std::size_t end = cause.find_first_of(":(");
+  std::string c = cause.substr(0, end);
+  while (!c.empty() && c.back() == ' ') c.pop_back();
+  return c;
+}
+
+TrialResult RunTrial(const TrialOptions& o) {
+  const auto started = std::chrono::steady_clock::now();
+  const sim::TaskLayout layout = sim::MakeLayout(o.world, o.seed);
+  sim::WriteTaskWorld(layout, o.out / "world");
+  sim::World world = sim::LoadTaskWorld(layout, o.out / "world");
+  sim::MujocoBackend backend(world);
+  sim::SimulatedCamera camera(world, layout, o.seed * 7919 + 1);
+  execution::RunLog log(o.out / "run.log.jsonl");
+  execution::ExecutiveOptions options;
+  options.visual_updates = o.visual_updates;
+
+  // Key frames: overview (left) beside the head camera (right), 320 × 240 each.
+  std::unique_ptr<sim::Renderer> renderer;
+  std::vector<sim::RgbImage> frames;
+  auto snapshot = [&](const std::string& label) {
+    if (!renderer) return;
+    sim::RgbImage overview, head;
+    renderer->Render(world.data(), world.CameraId("overview"), &overview, nullptr, nullptr);
+    renderer->Render(world.data(), world.CameraId("head_left"), &head, nullptr, nullptr);
+    sim::RgbImage pair(overview.width * 2, overview.height, 3);
+    for (int v = 0; v < overview.height; ++v) {
+      for (int u = 0; u < overview.width; ++u) {
+        for (int c = 0; c < 3; ++c) {
+          pair.at(u, v, c) = overview.at(u, v, c);
+          pair.at(u + overview.width, v, c) = head.at(u, v, c);
+        }
+      }
+    }
+    char name[64];
+    std::snprintf(name, sizeof(name), "%02zu.png", frames.size());
+    sim::WritePng(o.render / name, pair);
+    if (o.print_key_frames) {
+      std::printf("key frame %s: %s at %.2f s\n", name, label.c_str(), backend.now());
+    }
+    frames.push_back(std::move(pair));
+  };
+  if (!o.render.empty()) {
+    std::filesystem::create_directories(o.render);
+    renderer = std::make_unique<sim::Renderer>(world.model(), 320, 240);
+    options.key_period = o.render_every;
+    options.on_key_moment = [&](const robot::RobotState&, const std::string& label) {
+      snapshot(label);
+    };
+  }
+  execution::Executive executive(world.robot(), backend, camera, log, options);
+  const assembly::Goal goal =
+      assembly::LoadGoal(core::AssetPath("goals/" + o.world + ".goal.json"));
+  const std::filesystem::path skills = o.skills.empty() ? core::AssetPath("skills") : o.skills;
+  const std::filesystem::path objects = o.objects.empty() ? core::AssetPath("objects") : o.objects;
+
+  TrialResult out;
+  out.run =
+      executive.Run(goal, assembly::LoadSkillDirectory(skills), skill::LoadObjectModels(objects));
+  out.cause = out.run.failure;
+  if (out.run.completed) {
+    for (double waited = 0; waited < 5.0 && !sim::Resting(layout, world); waited += 0.1) {
+      backend.Advance(0.1);
+    }
+    const sim::TaskCheck check = sim::CheckTask(layout, world);
+    out.check = check.detail;
+    if (!check.success) out.cause = "missed target: " + check.detail;
+  }
+  out.success = out.cause.empty();
+  out.cause_class = out.success ? "" : CauseClass(out.cause);
+  snapshot("end");
+  if (!frames.empty()) {  // the strip: every key frame pair, top to bottom
+    sim::RgbImage strip(frames[0].width, frames[0].height * static_cast<int>(frames.size()), 3);
+    for (std::size_t f = 0; f < frames.size(); ++f) {
+      std::copy(frames[f].data.begin(), frames[f].data.end(),
+                strip.data.begin() + static_cast<std::ptrdiff_t>(f * frames[f].data.size()));
+    }
+    sim::WritePng(o.render / "keyframes.png", strip);
+  }
+  out.tracking = backend.tracking();
+  out.log = log.file();
+  out.log_records = log.records();
+  out.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return out;
+}
+
+}  // namespace saki::eval

@@ -1,0 +1,50 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "execution/executive.h"
+#include "sim/mujoco_backend.h"
+
+namespace saki::eval {
+
+/// One closed-loop trial's settings.
+struct TrialOptions {
+  std::string world = "s4";
+  std::uint64_t seed = 0;
+  bool visual_updates = true;
+  std::filesystem::path out;      ///< folder for world/, run.log.jsonl (and key frames)
+  std::filesystem::path skills;   ///< default: the bundled skills
+  std::filesystem::path objects;  ///< default: the bundled object models
+  std::filesystem::path render;   ///< key frames here when not empty
+  double render_every = 0;        ///< [s] extra key frames while executing
+  bool print_key_frames = false;  ///< say each key frame on stdout
+};
+
+/// How a trial went: the executive's result, the world's verdict, and the cause of a failure.
+struct TrialResult {
+  bool success = false;
+  std::string cause;  ///< empty on success: "planning failure: …", "drop: …", "missed target: …"
+  std::string cause_class;  ///< the cause's first word(s): "planning failure", "drop", "timeout", …
+  std::string check;        ///< what the world's check measured (when it ran)
+  execution::RunResult run;
+  sim::TrackingStats tracking;
+  double wall_seconds = 0;
+  std::filesystem::path log;
+  long log_records = 0;
+};
+
+/// Runs one trial end to end: the seeded task world, the simulated robot and camera, the
+/// executive on the world's goal, then — when every invocation completed — waits up to 5 s for
+/// the objects to rest and reads the world's success check. Throws saki::Error only on bad
+/// input (unknown world, unreadable skills); everything that goes wrong in the trial is its
+/// outcome.
+TrialResult RunTrial(const TrialOptions& options);
+
+/// The class of a failure cause: the text before its first ':' or '(' ("drop: the gripper …" →
+/// "drop").
+std::string CauseClass(const std::string& cause);
+
+}  // namespace saki::eval
