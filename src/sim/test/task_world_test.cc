@@ -69,7 +69,9 @@ TEST(TaskWorldTest, ObjectsRestAndTheCheckReadsPhysics) {
   const core::SE3& bin = L.object("bin").pose;
   world.SetFreeBodyPose(world.BodyId("can"),
                         core::SE3(core::SO3(), bin * Eigen::Vector3d(0.02, -0.03, 0.3)));
-  Settle(world, 1.5);
+  Settle(world, 0.5);
+  for (double waited = 0; waited < 5.0 && !Resting(L, world); waited += 0.1) Settle(world, 0.1);
+  EXPECT_TRUE(Resting(L, world)) << "the can must come to rest in the bin";
   check = CheckTask(L, world);
   std::printf("after: %s\n", check.detail.c_str());
   EXPECT_TRUE(check.success) << check.detail;
