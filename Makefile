@@ -1,6 +1,7 @@
 # SAKI build entry points. Every target installs missing Debian packages first (scripts/install-deps.sh).
 #   make demo    build, then run the bundled demo under out/demo/: tracking check, renders, skill
-#                preparation, L1 assembly and target compilation
+#                preparation, L1 assembly, target compilation, a whole-body plan and one
+#                closed-loop S4 trial (can into the floor bin) with key frames
 #   make test    build, then run every test (unit, slow, format) with CTest
 #   make bench   build, then run the benchmarks; prints `BENCH <name> <value> <unit>` lines
 #   make asan    AddressSanitizer + UndefinedBehaviorSanitizer build, unit tests
@@ -45,6 +46,7 @@ demo: build
 	  -o out/demo/l1.targets.json --plot out/demo/l1_targets.svg
 	$(SAKI) plan --targets out/demo/l1.targets.json --scene assets/scenes/l1.scene.json \
 	  --invocation 1-can_disposal -o out/demo/l1_can.plan.json --plots out/demo/plan_plots
+	$(SAKI) run --world s4 --seed 0 -o out/demo/s4_seed0 --render out/demo/s4_seed0/keyframes
 
 bench: build
 	@bench/run.sh $(BUILD_DIR)
