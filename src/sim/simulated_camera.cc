@@ -10,17 +10,22 @@
 namespace saki::sim {
 namespace {
 
-// Points spread over an object, in its frame: the centre and its bounding box's corners pulled in.
+// Points spread over an object, in its frame: its centre and points pulled 20 % in from its
+// surface (a box's corners; a cylinder's rim at four bearings, top and bottom, which also lie in
+// the wall of a ring such as a roll of tape).
 std::vector<Eigen::Vector3d> ProbePoints(const scene::Geometry& g) {
-  Eigen::Vector3d half;
-  if (g.shape == scene::Shape::kCylinder) {
-    half = Eigen::Vector3d(g.size[0], g.size[0], g.size[1] / 2);
-  } else if (g.shape == scene::Shape::kSphere) {
-    half = Eigen::Vector3d::Constant(g.size[0]);
-  } else {
-    half = g.size.head<3>() / 2;
-  }
   std::vector<Eigen::Vector3d> points{Eigen::Vector3d::Zero()};
+  if (g.shape == scene::Shape::kCylinder) {
+    const double r = 0.8 * g.size[0], h = 0.4 * g.size[1];
+    for (int k = 0; k < 4; ++k) {
+      const double a = 0.5 * std::numbers::pi * k + 0.25 * std::numbers::pi;
+      for (const double z : {-h, h}) points.emplace_back(r * std::cos(a), r * std::sin(a), z);
+    }
+    return points;
+  }
+  const Eigen::Vector3d half = g.shape == scene::Shape::kSphere
+                                   ? Eigen::Vector3d::Constant(g.size[0] / std::sqrt(3.0))
+                                   : Eigen::Vector3d(g.size.head<3>() / 2);
   for (int c = 0; c < 8; ++c) {
     points.emplace_back(0.8 * half.x() * (c & 1 ? 1 : -1), 0.8 * half.y() * (c & 2 ? 1 : -1),
                         0.8 * half.z() * (c & 4 ? 1 : -1));

@@ -110,6 +110,61 @@ TaskLayout MakeS4(std::uint64_t seed) {
   return L;
 }
 
+scene::Geometry OpenBox(double x, double y, double z) {
+  scene::Geometry g = Box(x, y, z);
+  scene::Opening opening;
+  opening.X_EO = core::SE3::Translation(Eigen::Vector3d(0, 0, z / 2));
+  opening.size = Eigen::Vector2d(x - 0.02, y - 0.02);
+  g.opening = opening;
+  return g;
+}
+
+TaskLayout MakeTapeLocal(std::uint64_t seed) {
+  Sampler rng(seed);
+  TaskLayout L;
+  L.task = "tape_local";
+  L.seed = seed;
+  const double distance = rng.Uniform(1.05, 1.3), bearing = rng.Uniform(-0.3, 0.3);
+  const double table_yaw = bearing + rng.Uniform(-0.3, 0.3);
+  TaskObject table{"table", "table", Box(1.2, 0.7, 0.75),
+                   Placed(distance * std::cos(bearing), distance * std::sin(bearing), 0.375,
+                          table_yaw),
+                   false, 0.0, Eigen::Vector3d(0.45, 0.32, 0.2)};
+  // The table edge facing the robot: the table frame axis most opposed to the robot direction.
+  const Eigen::Vector3d to_robot = table.pose.rotation().Inverse() * (-table.pose.translation());
+  const Eigen::Vector2d half(0.6, 0.35);
+  int axis = std::abs(to_robot.x()) / half.x() > std::abs(to_robot.y()) / half.y() ? 0 : 1;
+  const double sign = to_robot[axis] > 0 ? 1.0 : -1.0;
+  // A point on the table top, within 0.3 m of the near edge and 0.12 m inside the others.
+  auto on_table = [&](double margin_near, double margin_side) {
+    Eigen::Vector2d p;
+    p[axis] = sign * (half[axis] - rng.Uniform(margin_near, 0.3));
+    const int other = 1 - axis;
+    p[other] = rng.Uniform(-(half[other] - margin_side), half[other] - margin_side);
+    return p;
+  };
+  TaskObject tape{"tape", "tape", Cylinder(0.05, 0.05), {}, true, 0.1,
+                  Eigen::Vector3d(0.9, 0.75, 0.2)};
+  tape.ring_inner_radius = 0.035;
+  TaskObject basket{"basket", "basket", OpenBox(0.3, 0.22, 0.12), {}, false, 0.0,
+                    Eigen::Vector3d(0.3, 0.35, 0.7)};
+  for (int tries = 0;; ++tries) {
+    const Eigen::Vector2d t = on_table(0.12, 0.12), b = on_table(0.17, 0.2);
+    const double apart = (t - b).norm();
+    if (apart >= 0.25 && apart <= 0.5) {
+      const Eigen::Vector3d tw = table.pose * Eigen::Vector3d(t.x(), t.y(), 0.375 + 0.025);
+      const Eigen::Vector3d bw = table.pose * Eigen::Vector3d(b.x(), b.y(), 0.375 + 0.06);
+      tape.pose = Placed(tw.x(), tw.y(), tw.z(), rng.Uniform(-kPi, kPi));
+      basket.pose = Placed(bw.x(), bw.y(), bw.z(), table_yaw + rng.Uniform(-0.3, 0.3));
+      break;
+    }
+    SAKI_THROW_UNLESS(tries < 1000, "tape_local layout: no tape and basket placement found");
+  }
+  L.objects = {table, tape, basket};
+  L.robot_start = Eigen::Vector3d(0, 0, bearing + rng.Uniform(-0.5, 0.5));
+  return L;
+}
+
 std::string Vec(const Eigen::Vector3d& v) {
   std::ostringstream s;
   s.precision(9);
@@ -135,7 +190,24 @@ void WriteObject(std::ostream& out, const TaskObject& o) {
       o.free ? " mass=\"" + std::to_string(o.mass) + "\" condim=\"6\" friction=\"1.0 0.02 0.002\""
              : " friction=\"0.8 0.01 0.001\"";
   const Eigen::VectorXd& s = o.geometry.size;
-  if (o.geometry.shape == scene::Shape::kCylinder) {
+  if (o.geometry.shape == scene::Shape::kCylinder && o.ring_inner_radius > 0) {
+    // A ring of wall segments: box chords between the inner and outer radius.
+    const double r_out = s[0], r_in = o.ring_inner_radius, h = s[1] / 2;
+    const int segments = 16;
+    const double half_angle = kPi / segments;
+    const double r_mid = 0.5 * (r_out + r_in) * std::cos(half_angle);
+    const double half_len = r_out * std::sin(half_angle) * 1.05;  // slight overlap: no gaps
+    const double segment_mass = o.mass / segments;
+    for (int k = 0; k < segments; ++k) {
+      const double a = 2 * kPi * k / segments;
+      const Eigen::Quaterniond q(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()));
+      out << "      <geom name=\"" << o.body << "_wall" << k << "\" type=\"box\" size=\""
+          << 0.5 * (r_out - r_in) << " " << half_len << " " << h << "\" pos=\""
+          << Vec(Eigen::Vector3d(r_mid * std::cos(a), r_mid * std::sin(a), 0)) << "\" quat=\""
+          << q.w() << " " << q.x() << " " << q.y() << " " << q.z() << "\" " << material
+          << " mass=\"" << segment_mass << "\" condim=\"6\" friction=\"1.0 0.02 0.002\"/>\n";
+    }
+  } else if (o.geometry.shape == scene::Shape::kCylinder) {
     out << "      <geom name=\"" << o.body << "\" type=\"cylinder\" size=\"" << s[0] << " "
         << s[1] / 2 << "\" " << material << mass << "/>\n";
   } else if (o.geometry.shape == scene::Shape::kBox && o.geometry.opening) {
@@ -174,10 +246,11 @@ const TaskObject& TaskLayout::object(std::string_view body) const {
   throw Error("task layout " + task + ": no object \"" + std::string(body) + "\"");
 }
 
-std::vector<std::string> TaskNames() { return {"s4"}; }
+std::vector<std::string> TaskNames() { return {"s4", "tape_local"}; }
 
 TaskLayout MakeLayout(std::string_view task, std::uint64_t seed) {
   if (task == "s4") return MakeS4(seed);
+  if (task == "tape_local") return MakeTapeLocal(seed);
   std::string known;
   for (const std::string& n : TaskNames()) known += (known.empty() ? "" : ", ") + n;
   throw Error("unknown task world \"" + std::string(task) + "\" (known: " + known + ")");
@@ -256,26 +329,33 @@ bool Resting(const TaskLayout& layout, const World& world) {
 }
 
 TaskCheck CheckTask(const TaskLayout& layout, const World& world) {
-  TaskCheck check;
+  std::string object, container;
   if (layout.task == "s4") {
-    const int can = world.BodyId("can");
-    const core::SE3 X_WB = world.BodyPose(world.BodyId("bin"));
-    const Eigen::Vector3d p = X_WB.Inverse() * world.BodyPose(can).translation();
-    const mjtNum* v = world.data()->cvel + 6 * can;  // [angular, linear] at the subtree com
-    const double speed = Eigen::Vector3d(v[3], v[4], v[5]).norm();
-    const Eigen::Vector3d inner =
-        layout.object("bin").geometry.size / 2 - Eigen::Vector3d(0.01, 0.01, 0.0);
-    const bool inside = std::abs(p.x()) < inner.x() && std::abs(p.y()) < inner.y() &&
-                        p.z() > -inner.z() && p.z() < inner.z();
-    check.success = inside && speed < 0.05;
-    std::ostringstream s;
-    s.precision(3);
-    s << "can at (" << p.x() << ", " << p.y() << ", " << p.z() << ") m in the bin frame, "
-      << (inside ? "inside" : "outside") << " the bin, speed " << speed << " m/s";
-    check.detail = s.str();
-    return check;
+    object = "can", container = "bin";
+  } else if (layout.task == "tape_local") {
+    object = "tape", container = "basket";
+  } else {
+    throw Error("CheckTask: no success check for task \"" + layout.task + "\"");
   }
-  throw Error("CheckTask: no success check for task \"" + layout.task + "\"");
+  // The object's centre inside the container's inner volume (walls 1 cm thick).
+  const int body = world.BodyId(object);
+  const core::SE3 X_WC = world.BodyPose(world.BodyId(container));
+  const Eigen::Vector3d p = X_WC.Inverse() * world.BodyPose(body).translation();
+  const mjtNum* v = world.data()->cvel + 6 * body;  // [angular, linear] at the centre of mass
+  const double speed = Eigen::Vector3d(v[3], v[4], v[5]).norm();
+  const Eigen::Vector3d inner =
+      layout.object(container).geometry.size / 2 - Eigen::Vector3d(0.01, 0.01, 0.0);
+  const bool inside = std::abs(p.x()) < inner.x() && std::abs(p.y()) < inner.y() &&
+                      p.z() > -inner.z() && p.z() < inner.z();
+  TaskCheck check;
+  check.success = inside;
+  std::ostringstream s;
+  s.precision(3);
+  s << object << " at (" << p.x() << ", " << p.y() << ", " << p.z() << ") m in the " << container
+    << " frame, " << (inside ? "inside" : "outside") << " the " << container << ", speed "
+    << speed << " m/s";
+  check.detail = s.str();
+  return check;
 }
 
 }  // namespace saki::sim

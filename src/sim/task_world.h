@@ -27,6 +27,9 @@ struct TaskObject {
   bool free = false;  ///< a free body (moved by physics), else welded to the world
   double mass = 0;    ///< [kg], free bodies
   Eigen::Vector3d rgb = Eigen::Vector3d(0.6, 0.6, 0.6);
+  /// [m] > 0: the cylinder is a ring (a roll of tape) with this inner radius, built from wall
+  /// segments, so that a gripper can pinch its wall.
+  double ring_inner_radius = 0;
 };
 
 /// A seeded task layout: where everything starts.
@@ -47,7 +50,12 @@ std::vector<std::string> TaskNames();
 ///    table top, 0.12 m or more inside its edges, on the half facing the robot's start; a
 ///    0.3 × 0.3 × 0.4 m open floor bin 1.2–2.2 m from the table centre, at a bearing that keeps
 ///    it 0.4 m or more clear of the table and 0.9 m or more from the robot; the robot at the
-///    origin facing a random heading in [−π, π) (it may have to turn to see the objects).
+///    origin facing a random heading in [−π, π) (it may have to turn to see the objects);
+///  - tape_local: a 1.2 × 0.7 × 0.75 m table whose centre is 1.05–1.3 m ahead of the robot
+///    (bearing within ±0.3 rad, yaw within ±0.3 rad); a roll of tape (outer radius 0.05 m, inner
+///    0.035 m, 0.05 m high) and an open 0.3 × 0.22 × 0.12 m basket on the table, both in the
+///    half facing the robot within 0.3 m of that edge and 0.12 m or more inside the others,
+///    0.25–0.5 m apart; the robot at the origin facing the table within ±0.5 rad.
 /// Throws saki::Error for an unknown task.
 TaskLayout MakeLayout(std::string_view task, std::uint64_t seed);
 
@@ -66,8 +74,9 @@ struct TaskCheck {
   std::string detail;  ///< what was measured, e.g. "can at (0.02, −0.05, 0.07) in the bin frame"
 };
 
-/// The task's success check on the world's current state: s4 — the can rests (speed below
-/// 0.05 m/s) with its centre inside the bin's inner volume.
+/// The task's success check on the world's current state: s4 — the can's centre inside the bin's
+/// inner volume; tape_local — the tape's centre inside the basket's inner volume. (Trials wait
+/// for Resting() first.)
 TaskCheck CheckTask(const TaskLayout& layout, const World& world);
 
 /// Whether every free object of the layout moves slower than 0.05 m/s (linear, at its centre
