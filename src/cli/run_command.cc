@@ -19,6 +19,7 @@ struct TrialFlags {
   std::string world = "s4";
   std::uint64_t seed = 0;
   bool no_visual_updates = false;
+  std::string reference = "prepared";
   std::string out;
   std::string skills, objects;
 };
@@ -33,6 +34,11 @@ void AddTrialFlags(CLI::App* cmd, TrialFlags* f, const char* world_flag) {
       ->capture_default_str();
   cmd->add_flag("--no-visual-updates", f->no_visual_updates,
                 "Never revise a plan after it started (the ablation)");
+  cmd->add_option("--reference", f->reference,
+                  "How object targets are made: prepared (SAKI), direct (the raw reconstructed "
+                  "track, endpoint-corrected) or ditto (the raw track moved rigidly)")
+      ->check(CLI::IsMember({"prepared", "direct", "ditto"}))
+      ->capture_default_str();
   cmd->add_option("--skills", f->skills, "Folder of prepared skills")->capture_default_str();
   cmd->add_option("--objects", f->objects, "Folder of object models")->capture_default_str();
 }
@@ -71,6 +77,7 @@ void AddRunCommand(CLI::App& app) {
     t.world = o->world;
     t.seed = o->seed;
     t.visual_updates = !o->no_visual_updates;
+    t.reference = grounding::ParseReferenceMode(o->reference);
     t.out = o->out.empty()
                 ? std::filesystem::path("out/run") / (o->world + "_" + std::to_string(o->seed))
                 : std::filesystem::path(o->out);
@@ -117,7 +124,7 @@ void AddEvalCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("-o,--out", o->out, "Output folder (default out/eval/<suite>)");
   cmd->callback([o] {
-    const std::string condition = o->no_visual_updates ? "no_visual_updates" : "prepared";
+    const std::string condition = o->reference + (o->no_visual_updates ? "_no_visual_updates" : "");
     const std::filesystem::path dir = o->out.empty() ? std::filesystem::path("out/eval") / o->world
                                                      : std::filesystem::path(o->out);
     int successes = 0;
@@ -128,6 +135,7 @@ void AddEvalCommand(CLI::App& app) {
       t.world = o->world;
       t.seed = o->seed + static_cast<std::uint64_t>(i);
       t.visual_updates = !o->no_visual_updates;
+      t.reference = grounding::ParseReferenceMode(o->reference);
       t.out = dir / (condition + "_seed" + std::to_string(t.seed));
       t.skills = o->skills;
       t.objects = o->objects;

@@ -33,6 +33,7 @@ TrialResult RunTrial(const TrialOptions& o) {
   execution::RunLog log(o.out / "run.log.jsonl");
   execution::ExecutiveOptions options;
   options.visual_updates = o.visual_updates;
+  options.grounding.reference = o.reference;
 
   // Key frames: overview (left) beside the head camera (right), 320 × 240 each.
   std::unique_ptr<sim::Renderer> renderer;

@@ -15,6 +15,7 @@ struct TrialOptions {
   std::string world = "s4";
   std::uint64_t seed = 0;
   bool visual_updates = true;
+  grounding::ReferenceMode reference = grounding::ReferenceMode::kPrepared;
   std::filesystem::path out;      ///< folder for world/, run.log.jsonl (and key frames)
   std::filesystem::path skills;   ///< default: the bundled skills
   std::filesystem::path objects;  ///< default: the bundled object models

@@ -217,7 +217,7 @@ RunResult Executive::Run(const assembly::Goal& goal,
       return Eigen::Vector2d(
           estimator_.scene().entity(reference).estimate.pose.translation().head<2>());
     };
-    grounding::GroundingOptions grounding_options;
+    grounding::GroundingOptions grounding_options = options_.grounding;
     grounding_options.robot_position = state.z.head<2>();
     grounding::InvocationTargets targets;
     try {

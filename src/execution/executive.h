@@ -8,6 +8,7 @@
 #include "assembly/assembly.h"
 #include "execution/estimator.h"
 #include "execution/run_log.h"
+#include "grounding/compile.h"
 #include "robot/backend.h"
 #include "robot/model.h"
 #include "scene/observation.h"
@@ -37,6 +38,9 @@ struct ExecutiveOptions {
   /// drop).
   double empty_grip = 0.004;
   wholebody::SolveOptions solve;
+  /// How targets are compiled (the reference mode: prepared, direct, DITTO); the robot position
+  /// is filled in per invocation.
+  grounding::GroundingOptions grounding;
   /// Called at the moments worth a picture (scan done, each invocation's start, each gripper
   /// command, each invocation's end, the run's end) with the robot's state and a label.
   std::function<void(const robot::RobotState&, const std::string&)> on_key_moment;

@@ -185,7 +185,30 @@ InvocationTargets Compile(const assembly::Invocation& inv, const skill::SkillAss
     out.schedule.push_back({e.kind, e.role, arm, ProgressOf(asset, e.sample)});
   }
 
-  const auto& ref = asset.reference;
+  // The reference the targets follow: prepared, or (direct, DITTO) the raw reconstructed samples
+  // of the transport interval with their own progress and phase.
+  std::vector<skill::ReferenceSample> raw;
+  if (options.reference != ReferenceMode::kPrepared) {
+    for (int k = asset.transport_first_sample; k <= asset.transport_last_sample; ++k) {
+      const perception::TrackFrame& f = asset.source_track.frames.at(k);
+      skill::ReferenceSample r;
+      r.s = asset.ProgressOf(k);
+      r.t = f.t;
+      r.position = f.position;
+      r.rotation = f.rotation;
+      r.axis = f.axis;
+      r.orientation = f.orientation;
+      r.source_sample = k;
+      for (std::size_t ph = 0; ph < asset.phases.size(); ++ph) {
+        if (k >= asset.phases[ph].first_sample && k <= asset.phases[ph].last_sample) {
+          r.phase = static_cast<int>(ph);
+        }
+      }
+      raw.push_back(r);
+    }
+  }
+  const std::vector<skill::ReferenceSample>& ref =
+      options.reference == ReferenceMode::kPrepared ? asset.reference : raw;
   const Vector3d object_axis = asset.source_track.object_axis;
   const bool opens =
       std::any_of(asset.effects.begin(), asset.effects.end(),
@@ -197,6 +220,10 @@ InvocationTargets Compile(const assembly::Invocation& inv, const skill::SkillAss
   out.kind = opens           ? TargetKind::kArticulated
              : contact_phase ? TargetKind::kWiping
                              : TargetKind::kRigidTransport;
+  if (options.reference != ReferenceMode::kPrepared && out.kind != TargetKind::kRigidTransport) {
+    Fail(inv, std::string("reference \"") + ReferenceModeName(options.reference) +
+                  "\" applies to rigid transports only");
+  }
 
   // --- object targets ---------------------------------------------------------------------------
   std::vector<Matrix3d> rotations;  // R_WO per sample (a representative where not fully observed)
@@ -354,7 +381,15 @@ InvocationTargets Compile(const assembly::Invocation& inv, const skill::SkillAss
     const double sI = asset.adaptation.s_interaction_start / s_engage;
     const EndpointCorrection correction(a, g, ref.front().position, last_src->position, sL,
                                         out.kind == TargetKind::kWiping ? 1.0 : sI);
-    const Matrix3d R_layout = RotZ(correction.yaw());
+    // DITTO: the demonstration moved rigidly — its start onto the object, turned so that its
+    // start-to-end direction points at g; no scaling, no endpoint correction.
+    const bool ditto = options.reference == ReferenceMode::kDitto;
+    double ditto_yaw = 0;
+    if (ditto) {
+      const Vector3d demo = ref.back().position - ref.front().position;
+      ditto_yaw = std::atan2((g - a).y(), (g - a).x()) - std::atan2(demo.y(), demo.x());
+    }
+    const Matrix3d R_layout = RotZ(ditto ? ditto_yaw : correction.yaw());
     const Vector3d axis0 =
         ref.front().axis ? Vector3d(R_layout * *ref.front().axis) : Vector3d::UnitZ();
     const Matrix3d R_start = StartRotation(c, axis0);
@@ -374,8 +409,9 @@ InvocationTargets Compile(const assembly::Invocation& inv, const skill::SkillAss
         R_carry = R_board;
       } else {
         const double s_local = r.s / s_engage;
-        s.position = correction.Apply(s_local, r.position);
-        const double w = correction.Weight(s_local);
+        s.position = ditto ? Vector3d(a + R_layout * (r.position - ref.front().position))
+                           : correction.Apply(s_local, r.position);
+        const double w = ditto ? 1.0 : correction.Weight(s_local);
         if (r.orientation && R_src0) {
           // From where the object starts toward the layout-turned (or board) orientation.
           const Matrix3d R_src = r.orientation->normalized().toRotationMatrix();
@@ -397,7 +433,7 @@ InvocationTargets Compile(const assembly::Invocation& inv, const skill::SkillAss
       rotations.push_back(R_carry);
       out.samples.push_back(s);
     }
-    out.anchors = {a, out.kind == TargetKind::kWiping ? out.samples.back().position : g};
+    out.anchors = {a, out.kind == TargetKind::kWiping || ditto ? out.samples.back().position : g};
   }
   out.samples.front().s = 0.0;
   out.samples.back().s = 1.0;
@@ -433,6 +469,26 @@ InvocationTargets Compile(const assembly::Invocation& inv, const skill::SkillAss
 }
 
 }  // namespace
+
+const char* ReferenceModeName(ReferenceMode mode) {
+  switch (mode) {
+    case ReferenceMode::kPrepared:
+      return "prepared";
+    case ReferenceMode::kDirect:
+      return "direct";
+    case ReferenceMode::kDitto:
+      return "ditto";
+  }
+  return "?";
+}
+
+ReferenceMode ParseReferenceMode(std::string_view name) {
+  for (ReferenceMode m :
+       {ReferenceMode::kPrepared, ReferenceMode::kDirect, ReferenceMode::kDitto}) {
+    if (name == ReferenceModeName(m)) return m;
+  }
+  throw Error("unknown reference \"" + std::string(name) + "\" (prepared, direct, ditto)");
+}
 
 InvocationTargets CompileInvocation(const assembly::Invocation& inv, const skill::SkillAsset& asset,
                                     const scene::Scene& scene,

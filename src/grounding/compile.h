@@ -2,6 +2,7 @@
 
 #include <map>
 #include <string>
+#include <string_view>
 
 #include <Eigen/Core>
 
@@ -17,7 +18,20 @@
 /// progress s, with the contact schedule.
 namespace saki::grounding {
 
+/// How object targets are made from a skill (paper: the reference-preparation ablation and the
+/// DITTO-adapted baseline); everything downstream is the same.
+enum class ReferenceMode {
+  kPrepared,  ///< the accepted asset's prepared reference with endpoint correction (SAKI)
+  kDirect,    ///< the reconstructed track's raw samples with the same endpoint correction
+  kDitto,     ///< the raw track moved rigidly: its start onto the object, turned toward g
+};
+const char* ReferenceModeName(ReferenceMode mode);
+/// "prepared", "direct" or "ditto"; throws saki::Error naming the accepted values otherwise.
+ReferenceMode ParseReferenceMode(std::string_view name);
+
 struct GroundingOptions {
+  /// Rigid transports only: kDirect and kDitto are refused for wiping and articulated skills.
+  ReferenceMode reference = ReferenceMode::kPrepared;
   /// Where the robot's base is (world x, y): a rotationally symmetric object's unobserved spin is
   /// chosen so that the grasp approaches from this side.
   Eigen::Vector2d robot_position = Eigen::Vector2d::Zero();

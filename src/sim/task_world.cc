@@ -126,10 +126,14 @@ TaskLayout MakeTapeLocal(std::uint64_t seed) {
   L.seed = seed;
   const double distance = rng.Uniform(1.05, 1.3), bearing = rng.Uniform(-0.3, 0.3);
   const double table_yaw = bearing + rng.Uniform(-0.3, 0.3);
-  TaskObject table{"table", "table", Box(1.2, 0.7, 0.75),
-                   Placed(distance * std::cos(bearing), distance * std::sin(bearing), 0.375,
-                          table_yaw),
-                   false, 0.0, Eigen::Vector3d(0.45, 0.32, 0.2)};
+  TaskObject table{
+      "table",
+      "table",
+      Box(1.2, 0.7, 0.75),
+      Placed(distance * std::cos(bearing), distance * std::sin(bearing), 0.375, table_yaw),
+      false,
+      0.0,
+      Eigen::Vector3d(0.45, 0.32, 0.2)};
   // The table edge facing the robot: the table frame axis most opposed to the robot direction.
   const Eigen::Vector3d to_robot = table.pose.rotation().Inverse() * (-table.pose.translation());
   const Eigen::Vector2d half(0.6, 0.35);
@@ -143,11 +147,11 @@ TaskLayout MakeTapeLocal(std::uint64_t seed) {
     p[other] = rng.Uniform(-(half[other] - margin_side), half[other] - margin_side);
     return p;
   };
-  TaskObject tape{"tape", "tape", Cylinder(0.05, 0.05), {}, true, 0.1,
-                  Eigen::Vector3d(0.9, 0.75, 0.2)};
+  TaskObject tape{"tape", "tape", Cylinder(0.05, 0.05),           {},
+                  true,   0.1,    Eigen::Vector3d(0.9, 0.75, 0.2)};
   tape.ring_inner_radius = 0.035;
-  TaskObject basket{"basket", "basket", OpenBox(0.3, 0.22, 0.12), {}, false, 0.0,
-                    Eigen::Vector3d(0.3, 0.35, 0.7)};
+  TaskObject basket{"basket", "basket", OpenBox(0.3, 0.22, 0.12),       {},
+                    false,    0.0,      Eigen::Vector3d(0.3, 0.35, 0.7)};
   for (int tries = 0;; ++tries) {
     const Eigen::Vector2d t = on_table(0.12, 0.12), b = on_table(0.17, 0.2);
     const double apart = (t - b).norm();
@@ -352,8 +356,8 @@ TaskCheck CheckTask(const TaskLayout& layout, const World& world) {
   std::ostringstream s;
   s.precision(3);
   s << object << " at (" << p.x() << ", " << p.y() << ", " << p.z() << ") m in the " << container
-    << " frame, " << (inside ? "inside" : "outside") << " the " << container << ", speed "
-    << speed << " m/s";
+    << " frame, " << (inside ? "inside" : "outside") << " the " << container << ", speed " << speed
+    << " m/s";
   check.detail = s.str();
   return check;
 }

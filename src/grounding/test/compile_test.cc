@@ -221,6 +221,55 @@ TEST(CompileTest, PouringTiltsTowardTheVesselAndReturnsUpright) {
   }
 }
 
+// The ablation and the baseline use the raw reconstructed samples of the transport: `direct`
+// with the same endpoint correction (it starts at a and ends at g), `ditto` moved rigidly (every
+// distance between samples as demonstrated, so it ends where the demonstration's length takes
+// it, not at g).
+TEST(CompileTest, DirectAndDittoReferencesUseTheRawTrack) {
+  const scene::Scene scene = SceneOf("s4");
+  const assembly::Sequence seq = Assembled("s4", scene);
+  const skill::SkillAsset asset = AssetOf(seq.invocations[0]);
+  const InvocationTargets prepared = CompileInvocation(seq.invocations[0], asset, scene, Objects());
+  GroundingOptions options;
+  options.reference = ReferenceMode::kDirect;
+  const InvocationTargets direct =
+      CompileInvocation(seq.invocations[0], asset, scene, Objects(), options);
+  options.reference = ReferenceMode::kDitto;
+  const InvocationTargets ditto =
+      CompileInvocation(seq.invocations[0], asset, scene, Objects(), options);
+  const int raw = asset.transport_last_sample - asset.transport_first_sample + 1;
+  ASSERT_EQ(static_cast<int>(direct.samples.size()), raw);
+  ASSERT_EQ(static_cast<int>(ditto.samples.size()), raw);
+  const Vector3d a = scene.entity("can_1").estimate.pose.translation();
+  EXPECT_LT((direct.samples.front().position - a).norm(), 1e-9);
+  EXPECT_LT((direct.samples.back().position - prepared.anchors.g).norm(), 1e-9);
+  EXPECT_LT((ditto.samples.front().position - a).norm(), 1e-9);
+  for (int k = 1; k < raw; ++k) {
+    const Vector3d demo = asset.source_track.frames[asset.transport_first_sample + k].position -
+                          asset.source_track.frames[asset.transport_first_sample].position;
+    EXPECT_NEAR((ditto.samples[k].position - a).norm(), demo.norm(), 1e-9) << k;
+  }
+  // Turned toward g: the end lies on the line from a to g.
+  const Eigen::Vector2d to_g = (prepared.anchors.g - a).head<2>().normalized();
+  const Eigen::Vector2d to_end = (ditto.samples.back().position - a).head<2>().normalized();
+  EXPECT_NEAR(to_g.dot(to_end), 1.0, 1e-9);
+  EXPECT_EQ(ParseReferenceMode("ditto"), ReferenceMode::kDitto);
+  EXPECT_THROW(ParseReferenceMode("raw"), Error);
+}
+
+TEST(CompileTest, RawReferencesAreRefusedForWiping) {
+  const scene::Scene scene = SceneOf("l1");
+  const assembly::Sequence seq = Assembled("l1", scene);
+  GroundingOptions options;
+  options.reference = ReferenceMode::kDirect;
+  EXPECT_THAT(
+      [&] {
+        CompileInvocation(seq.invocations[2], AssetOf(seq.invocations[2]), scene, Objects(),
+                          options);
+      },
+      ::testing::ThrowsMessage<Error>(HasSubstr("rigid transports only")));
+}
+
 TEST(CompileTest, WipingStrokesStayInTheRegionOnTheBoardPlane) {
   const scene::Scene scene = SceneOf("l1");
   const assembly::Sequence seq = Assembled("l1", scene);
