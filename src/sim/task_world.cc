@@ -119,6 +119,44 @@ scene::Geometry OpenBox(double x, double y, double z) {
   return g;
 }
 
+// A roll of tape and an open basket on `table`, both in the half facing `toward` (a world
+// point), within 0.3 m of that edge and 0.12 m or more inside the others, 0.25–0.5 m apart.
+void TapeAndBasketOn(const TaskObject& table, const Eigen::Vector2d& toward, Sampler& rng,
+                     TaskObject* tape, TaskObject* basket) {
+  const Eigen::Vector3d to =
+      table.pose.rotation().Inverse() *
+      (Eigen::Vector3d(toward.x(), toward.y(), 0.375) - table.pose.translation());
+  const Eigen::Vector2d half = table.geometry.size.head<2>() / 2;
+  const int axis = std::abs(to.x()) / half.x() > std::abs(to.y()) / half.y() ? 0 : 1;
+  const double sign = to[axis] > 0 ? 1.0 : -1.0;
+  auto on_table = [&](double margin_near, double margin_side) {
+    Eigen::Vector2d p;
+    p[axis] = sign * (half[axis] - rng.Uniform(margin_near, 0.3));
+    const int other = 1 - axis;
+    p[other] = rng.Uniform(-(half[other] - margin_side), half[other] - margin_side);
+    return p;
+  };
+  const double yaw =
+      std::atan2(table.pose.rotation().matrix()(1, 0), table.pose.rotation().matrix()(0, 0));
+  *tape = TaskObject{"tape", "tape", Cylinder(0.05, 0.05),           {},
+                     true,   0.1,    Eigen::Vector3d(0.9, 0.75, 0.2)};
+  tape->ring_inner_radius = 0.035;
+  *basket = TaskObject{"basket", "basket", OpenBox(0.3, 0.22, 0.12),       {},
+                       false,    0.0,      Eigen::Vector3d(0.3, 0.35, 0.7)};
+  for (int tries = 0;; ++tries) {
+    const Eigen::Vector2d t = on_table(0.12, 0.12), b = on_table(0.17, 0.2);
+    const double apart = (t - b).norm();
+    if (apart >= 0.25 && apart <= 0.5) {
+      const Eigen::Vector3d tw = table.pose * Eigen::Vector3d(t.x(), t.y(), 0.375 + 0.025);
+      const Eigen::Vector3d bw = table.pose * Eigen::Vector3d(b.x(), b.y(), 0.375 + 0.06);
+      tape->pose = Placed(tw.x(), tw.y(), tw.z(), rng.Uniform(-kPi, kPi));
+      basket->pose = Placed(bw.x(), bw.y(), bw.z(), yaw + rng.Uniform(-0.3, 0.3));
+      return;
+    }
+    SAKI_THROW_UNLESS(tries < 1000, "layout: no tape and basket placement found");
+  }
+}
+
 TaskLayout MakeTapeLocal(std::uint64_t seed) {
   Sampler rng(seed);
   TaskLayout L;
@@ -134,39 +172,42 @@ TaskLayout MakeTapeLocal(std::uint64_t seed) {
       false,
       0.0,
       Eigen::Vector3d(0.45, 0.32, 0.2)};
-  // The table edge facing the robot: the table frame axis most opposed to the robot direction.
-  const Eigen::Vector3d to_robot = table.pose.rotation().Inverse() * (-table.pose.translation());
-  const Eigen::Vector2d half(0.6, 0.35);
-  int axis = std::abs(to_robot.x()) / half.x() > std::abs(to_robot.y()) / half.y() ? 0 : 1;
-  const double sign = to_robot[axis] > 0 ? 1.0 : -1.0;
-  // A point on the table top, within 0.3 m of the near edge and 0.12 m inside the others.
-  auto on_table = [&](double margin_near, double margin_side) {
-    Eigen::Vector2d p;
-    p[axis] = sign * (half[axis] - rng.Uniform(margin_near, 0.3));
-    const int other = 1 - axis;
-    p[other] = rng.Uniform(-(half[other] - margin_side), half[other] - margin_side);
-    return p;
-  };
-  TaskObject tape{"tape", "tape", Cylinder(0.05, 0.05),           {},
-                  true,   0.1,    Eigen::Vector3d(0.9, 0.75, 0.2)};
-  tape.ring_inner_radius = 0.035;
-  TaskObject basket{"basket", "basket", OpenBox(0.3, 0.22, 0.12),       {},
-                    false,    0.0,      Eigen::Vector3d(0.3, 0.35, 0.7)};
-  for (int tries = 0;; ++tries) {
-    const Eigen::Vector2d t = on_table(0.12, 0.12), b = on_table(0.17, 0.2);
-    const double apart = (t - b).norm();
-    if (apart >= 0.25 && apart <= 0.5) {
-      const Eigen::Vector3d tw = table.pose * Eigen::Vector3d(t.x(), t.y(), 0.375 + 0.025);
-      const Eigen::Vector3d bw = table.pose * Eigen::Vector3d(b.x(), b.y(), 0.375 + 0.06);
-      tape.pose = Placed(tw.x(), tw.y(), tw.z(), rng.Uniform(-kPi, kPi));
-      basket.pose = Placed(bw.x(), bw.y(), bw.z(), table_yaw + rng.Uniform(-0.3, 0.3));
-      break;
-    }
-    SAKI_THROW_UNLESS(tries < 1000, "tape_local layout: no tape and basket placement found");
-  }
+  TaskObject tape, basket;
+  TapeAndBasketOn(table, Eigen::Vector2d::Zero(), rng, &tape, &basket);
   L.objects = {table, tape, basket};
   L.robot_start = Eigen::Vector3d(0, 0, bearing + rng.Uniform(-0.5, 0.5));
   return L;
+}
+
+// L1's first two stages in one world: S4's table, can and floor bin, and a second table with the
+// tape and basket 1.6–2.4 m from the bin, its near edge facing the bin, clear of everything else
+// by 0.9 m (room to drive), within 3.6 m of the robot's start (seen by the first scan).
+TaskLayout MakeL1ab(std::uint64_t seed) {
+  TaskLayout L = MakeS4(seed);
+  L.task = "l1_ab";
+  Sampler rng(seed ^ 0x9e3779b97f4a7c15ull);
+  const TaskObject& table1 = L.object("table");
+  const Eigen::Vector2d bin = L.object("bin").pose.translation().head<2>();
+  const Eigen::Vector2d half(0.5, 0.3);
+  for (int tries = 0;; ++tries) {
+    SAKI_THROW_UNLESS(tries < 5000, "l1_ab layout: no place for the second table");
+    const double r = rng.Uniform(1.6, 2.4), bearing = rng.Uniform(-kPi, kPi);
+    const Eigen::Vector2d c = bin + r * Eigen::Vector2d(std::cos(bearing), std::sin(bearing));
+    const double yaw = rng.Uniform(-kPi, kPi);
+    const core::SE3 pose = Placed(c.x(), c.y(), 0.375, yaw);
+    const double table_radius = half.norm();
+    if (c.norm() > 3.6 || c.norm() - table_radius < 1.0) continue;
+    if (DistanceToFootprint(pose, half, bin) < 0.9 + 0.22) continue;
+    if ((c - table1.pose.translation().head<2>()).norm() < table_radius + 0.5 + 0.9) continue;
+    TaskObject table2{"table2", "table", Box(1.0, 0.6, 0.75),           pose,
+                      false,    0.0,     Eigen::Vector3d(0.5, 0.4, 0.3)};
+    TaskObject tape, basket;
+    TapeAndBasketOn(table2, bin, rng, &tape, &basket);
+    L.objects.push_back(table2);
+    L.objects.push_back(tape);
+    L.objects.push_back(basket);
+    return L;
+  }
 }
 
 std::string Vec(const Eigen::Vector3d& v) {
@@ -250,11 +291,12 @@ const TaskObject& TaskLayout::object(std::string_view body) const {
   throw Error("task layout " + task + ": no object \"" + std::string(body) + "\"");
 }
 
-std::vector<std::string> TaskNames() { return {"s4", "tape_local"}; }
+std::vector<std::string> TaskNames() { return {"s4", "tape_local", "l1_ab"}; }
 
 TaskLayout MakeLayout(std::string_view task, std::uint64_t seed) {
   if (task == "s4") return MakeS4(seed);
   if (task == "tape_local") return MakeTapeLocal(seed);
+  if (task == "l1_ab") return MakeL1ab(seed);
   std::string known;
   for (const std::string& n : TaskNames()) known += (known.empty() ? "" : ", ") + n;
   throw Error("unknown task world \"" + std::string(task) + "\" (known: " + known + ")");
@@ -332,16 +374,12 @@ bool Resting(const TaskLayout& layout, const World& world) {
   return true;
 }
 
-TaskCheck CheckTask(const TaskLayout& layout, const World& world) {
-  std::string object, container;
-  if (layout.task == "s4") {
-    object = "can", container = "bin";
-  } else if (layout.task == "tape_local") {
-    object = "tape", container = "basket";
-  } else {
-    throw Error("CheckTask: no success check for task \"" + layout.task + "\"");
-  }
-  // The object's centre inside the container's inner volume (walls 1 cm thick).
+namespace {
+
+// One "object inside container" stage: the object's centre inside the container's inner volume
+// (walls 1 cm thick).
+TaskCheck Inside(const TaskLayout& layout, const World& world, const std::string& object,
+                 const std::string& container) {
   const int body = world.BodyId(object);
   const core::SE3 X_WC = world.BodyPose(world.BodyId(container));
   const Eigen::Vector3d p = X_WC.Inverse() * world.BodyPose(body).translation();
@@ -359,7 +397,25 @@ TaskCheck CheckTask(const TaskLayout& layout, const World& world) {
     << " frame, " << (inside ? "inside" : "outside") << " the " << container << ", speed " << speed
     << " m/s";
   check.detail = s.str();
+  check.stages.emplace_back(object + "_in_" + container, inside);
   return check;
+}
+
+}  // namespace
+
+TaskCheck CheckTask(const TaskLayout& layout, const World& world) {
+  if (layout.task == "s4") return Inside(layout, world, "can", "bin");
+  if (layout.task == "tape_local") return Inside(layout, world, "tape", "basket");
+  if (layout.task == "l1_ab") {
+    const TaskCheck a = Inside(layout, world, "can", "bin");
+    const TaskCheck b = Inside(layout, world, "tape", "basket");
+    TaskCheck both;
+    both.success = a.success && b.success;
+    both.detail = a.detail + "; " + b.detail;
+    both.stages = {a.stages[0], b.stages[0]};
+    return both;
+  }
+  throw Error("CheckTask: no success check for task \"" + layout.task + "\"");
 }
 
 }  // namespace saki::sim

@@ -55,7 +55,10 @@ std::vector<std::string> TaskNames();
 ///    (bearing within ±0.3 rad, yaw within ±0.3 rad); a roll of tape (outer radius 0.05 m, inner
 ///    0.035 m, 0.05 m high) and an open 0.3 × 0.22 × 0.12 m basket on the table, both in the
 ///    half facing the robot within 0.3 m of that edge and 0.12 m or more inside the others,
-///    0.25–0.5 m apart; the robot at the origin facing the table within ±0.5 rad.
+///    0.25–0.5 m apart; the robot at the origin facing the table within ±0.5 rad;
+///  - l1_ab: the s4 layout of the same seed plus a 1.0 × 0.6 × 0.75 m second table 1.6–2.4 m
+///    from the bin (0.9 m clear of it and of the first table, within 3.6 m of the start) with the
+///    tape and basket placed as in tape_local on its edge facing the bin.
 /// Throws saki::Error for an unknown task.
 TaskLayout MakeLayout(std::string_view task, std::uint64_t seed);
 
@@ -72,11 +75,13 @@ World LoadTaskWorld(const TaskLayout& layout, const std::filesystem::path& dir);
 struct TaskCheck {
   bool success = false;
   std::string detail;  ///< what was measured, e.g. "can at (0.02, −0.05, 0.07) in the bin frame"
+  /// Per stage of a multi-stage task (l1_ab: can_in_bin, tape_in_basket), whether it holds.
+  std::vector<std::pair<std::string, bool>> stages;
 };
 
 /// The task's success check on the world's current state: s4 — the can's centre inside the bin's
-/// inner volume; tape_local — the tape's centre inside the basket's inner volume. (Trials wait
-/// for Resting() first.)
+/// inner volume; tape_local — the tape's centre inside the basket's inner volume; l1_ab — both
+/// (each a stage). (Trials wait for Resting() first.)
 TaskCheck CheckTask(const TaskLayout& layout, const World& world);
 
 /// Whether every free object of the layout moves slower than 0.05 m/s (linear, at its centre
