@@ -328,19 +328,35 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
       manipulated = b.entity;
     }
   }
+  // Problem samples [lo, hi] over which an arm's TCP targets come within contact_reach of a box
+  // (lo > hi: never). A range that starts at the grasp extends back over the straight final
+  // approach, one that ends at the release over the retreat: there the gripper works at the
+  // entity (a table under a grasp, a container it releases into). Elsewhere the entity
+  // constrains the gripper like any other part.
+  const int K_all = P.K(), A_first = out.first_transport, A_last = out.last_transport;
   auto near_targets = [&](const Box& box, skill::ArmChoice which) {
-    const Box inflated{box.pose, box.half_size + Vector3d::Constant(options.contact_reach),
-                       box.name};
-    for (const grounding::TargetSample& s : targets.samples) {
-      const ArmTarget* t = TargetOf(s, which);
+    const Matrix3d Rb = box.pose.rotation().matrix();
+    const Vector3d reach = box.half_size + Vector3d::Constant(options.contact_reach);
+    int lo = K_all, hi = -1;
+    for (std::size_t j = 0; j < targets.samples.size(); ++j) {
+      const ArmTarget* t = TargetOf(targets.samples[j], which);
       if (t == nullptr) continue;
-      const Matrix3d Rb = inflated.pose.rotation().matrix();
-      const Vector3d local = Rb.transpose() * (t->position - inflated.pose.translation());
-      if ((local.cwiseAbs().array() <= inflated.half_size.array()).all()) return true;
+      const Vector3d local = Rb.transpose() * (t->position - box.pose.translation());
+      if ((local.cwiseAbs().array() <= reach.array()).all()) {
+        lo = std::min(lo, A_first + static_cast<int>(j));
+        hi = std::max(hi, A_first + static_cast<int>(j));
+      }
     }
-    return false;
+    if (hi < 0) return std::pair<int, int>{K_all, -1};
+    if (lo == A_first) lo = std::max(0, A_first - options.pregrasp_samples);
+    if (hi == A_last) hi = K_all - 1;
+    return std::pair<int, int>{lo, hi};
   };
   const bool left = model.arms()[out.arm].name == "left";
+  const unsigned own_gripper =
+      1u << (left ? Problem::kGroupLeftGripper : Problem::kGroupRightGripper);
+  const unsigned other_gripper =
+      1u << (left ? Problem::kGroupRightGripper : Problem::kGroupLeftGripper);
   for (const scene::Entity& e : scene.entities()) {
     if (e.id == manipulated) continue;
     Box box;
@@ -358,13 +374,32 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
         box.half_size = Vector3d::Constant(size[0]);
         break;
     }
-    if (near_targets(box, targets.arm)) {
-      box.ignore_groups |= 1u << (left ? Problem::kGroupLeftGripper : Problem::kGroupRightGripper);
+    // The supporting arm holds still next to its support through the support interval.
+    if (targets.supporting_arm && near_targets(box, *targets.supporting_arm).second >= 0) {
+      box.ignore_groups |= other_gripper;
     }
-    if (targets.supporting_arm && near_targets(box, *targets.supporting_arm)) {
-      box.ignore_groups |= 1u << (left ? Problem::kGroupRightGripper : Problem::kGroupLeftGripper);
+    const auto [lo, hi] = near_targets(box, targets.arm);
+    if (hi < 0) {
+      P.obstacles.push_back(box);
+      continue;
     }
-    P.obstacles.push_back(box);
+    // Up to three pieces: constrained before, exempt for the gripper within, constrained after.
+    Box part = box;
+    if (lo > 0) {
+      part.first_sample = 0;
+      part.last_sample = lo - 1;
+      P.obstacles.push_back(part);
+    }
+    part.first_sample = lo;
+    part.last_sample = hi;
+    part.ignore_groups |= own_gripper;
+    P.obstacles.push_back(part);
+    if (hi < K_all - 1) {
+      part = box;
+      part.first_sample = hi + 1;
+      part.last_sample = K_all - 1;
+      P.obstacles.push_back(part);
+    }
   }
 
   // --- view

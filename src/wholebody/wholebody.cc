@@ -207,7 +207,7 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
   summary->max_penetration = 0;
   summary->max_penetration_sample = -1;
   summary->max_penetration_what.clear();
-  if (P.obstacles.empty()) return;
+  if (P.obstacles.empty() && P.body_boxes.empty() && P.self_pairs.empty()) return;
   // The sphere bodies, posed together per sample (chains shared), and the boxes' rotations and
   // bounding radii (a sphere farther than that from a box's centre cannot touch it).
   std::vector<robot::FrameIndex> bodies;
@@ -223,9 +223,40 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
     R_box.push_back(box.pose.rotation().matrix());
     bound.push_back(box.half_size.norm());
   }
+  std::vector<Eigen::Matrix3d> R_body;
+  for (const Box& box : P.body_boxes) R_body.push_back(box.pose.rotation().matrix());
+  std::vector<Vector3d> centres(P.spheres.size());
+  auto deeper = [&](double depth, int k, const std::string& what) {
+    if (depth > summary->max_penetration) {
+      summary->max_penetration = depth;
+      summary->max_penetration_sample = k;
+      summary->max_penetration_what = what;
+    }
+  };
   // Fixed samples (the measured start) are what they are: only the planned ones count.
   for (int k = std::max(first_sample, P.fixed_prefix); k < P.K(); ++k) {
     model.Poses(bodies, z[k], X_bodies.data());
+    // The arms against the robot's own body (boxes fixed in the base frame) and each other.
+    const core::SE3 X_WB(core::SO3::RotZ(z[k][2]), Vector3d(z[k][0], z[k][1], 0.0));
+    for (std::size_t s = 0; s < P.spheres.size(); ++s) {
+      centres[s] = X_bodies[body_of[s]] * P.spheres[s].center;
+      const Sphere& sphere = P.spheres[s];
+      if (sphere.group == Problem::kGroupBody) continue;
+      const Vector3d c_B = X_WB.Inverse() * centres[s];
+      for (std::size_t b = 0; b < P.body_boxes.size(); ++b) {
+        const Box& box = P.body_boxes[b];
+        if ((box.ignore_groups >> sphere.group) & 1u) continue;
+        Vector3d gradient;
+        const double depth = sphere.radius - BoxSignedDistance(R_body[b], box.pose.translation(),
+                                                               box.half_size, c_B, &gradient);
+        deeper(depth, k, sphere.name + " inside the robot's " + box.name);
+      }
+    }
+    for (const auto& pair : P.self_pairs) {
+      const Sphere &a = P.spheres[pair[0]], &b = P.spheres[pair[1]];
+      deeper(a.radius + b.radius - (centres[pair[0]] - centres[pair[1]]).norm(), k,
+             a.name + " inside " + b.name);
+    }
     for (std::size_t s = 0; s < P.spheres.size(); ++s) {
       const Sphere& sphere = P.spheres[s];
       const Vector3d c = X_bodies[body_of[s]] * sphere.center;
