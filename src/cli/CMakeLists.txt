@@ -111,3 +111,9 @@ foreach(seed 0 1 2)
                 -o ${PROJECT_BINARY_DIR}/test_out/run_s4_${seed})
 endforeach()
 saki_cli_test(run_unknown_world 2 "--world: s99 not in" run --world s99)
+saki_cli_test(log_plot 0 "wrote .*visual_update.svg.*wrote .*paths.svg" log plot
+              ${PROJECT_BINARY_DIR}/test_out/run_s4_0/run.log.jsonl -o ${PROJECT_BINARY_DIR}/test_out/log_plot)
+set_tests_properties(cli_log_plot PROPERTIES DEPENDS cli_run_s4_seed0)
+saki_cli_test(log_plot_missing 2 "LOG: File does not exist" log plot /nonexistent.jsonl -o x)
+saki_cli_test(eval_s4_one 0 "RESULT s4 prepared [01]/1 [(]" eval --suite s4 --trials 1 --seed 3
+              -o ${PROJECT_BINARY_DIR}/test_out/eval_s4)

@@ -16,5 +16,6 @@ void AddPlanCommands(CLI::App& app);
 void AddFormatCommands(CLI::App& app);
 void AddRunCommand(CLI::App& app);
 void AddEvalCommand(CLI::App& app);
+void AddLogCommand(CLI::App& app);
 
 }  // namespace saki::cli

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   saki::cli::AddFormatCommands(app);
   saki::cli::AddRunCommand(app);
   saki::cli::AddEvalCommand(app);
+  saki::cli::AddLogCommand(app);
   std::string known;
   bool is_command = false;
   for (const CLI::App* sub : app.get_subcommands({})) {

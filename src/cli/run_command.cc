@@ -10,6 +10,7 @@
 #include "core/assets.h"
 #include "eval/statistics.h"
 #include "eval/trial.h"
+#include "execution/log_plot.h"
 #include "sim/task_world.h"
 
 namespace saki::cli {
@@ -104,6 +105,26 @@ void AddRunCommand(CLI::App& app) {
       std::printf("outcome: success\n");
     } else {
       std::printf("outcome: failure (%s)\n", r.cause.c_str());
+    }
+  });
+}
+
+void AddLogCommand(CLI::App& app) {
+  CLI::App* log = app.add_subcommand("log", "Inspect run logs");
+  log->require_subcommand(1);
+  CLI::App* plot = log->add_subcommand(
+      "plot",
+      "Draw a run log: visual_update.svg (estimates, final object targets of the promoted plans, "
+      "replan latency) and paths.svg (base and TCP paths, entity estimates)");
+  struct Options {
+    std::string log, out;
+  };
+  auto o = std::make_shared<Options>();
+  plot->add_option("LOG", o->log, "A run.log.jsonl")->required()->check(CLI::ExistingFile);
+  plot->add_option("-o,--out", o->out, "Output folder")->required();
+  plot->callback([o] {
+    for (const auto& f : execution::PlotRunLog(o->log, o->out)) {
+      std::printf("wrote %s\n", f.c_str());
     }
   });
 }

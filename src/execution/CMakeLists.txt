@@ -1,5 +1,5 @@
 saki_add_module(execution
-  SOURCES estimator.cc executive.cc run_log.cc
+  SOURCES estimator.cc executive.cc log_plot.cc run_log.cc
   PUBLIC_DEPS saki::wholebody saki::assembly saki::grounding saki::scene saki::robot saki::core
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 

@@ -124,6 +124,15 @@ bool Executive::Tick(robot::RobotState* state) {
     }
   }
   LogEvents(*state);
+  if (state->time >= next_state_log_) {  // the robot's path, for `saki log plot`
+    next_state_log_ = state->time + options_.state_log_period;
+    LogRecord r("state", state->time);
+    r.Add("base", Eigen::VectorXd(state->z.head<3>()));
+    for (const robot::ArmDescription& arm : model_.arms()) {
+      r.Add("tcp_" + arm.name, Vec3(model_.Pose(arm.tcp, state->z).translation()));
+    }
+    log_.Write(r);
+  }
   Observe();
   return true;
 }

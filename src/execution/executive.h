@@ -45,6 +45,7 @@ struct ExecutiveOptions {
   /// command, each invocation's end, the run's end) with the robot's state and a label.
   std::function<void(const robot::RobotState&, const std::string&)> on_key_moment;
   double key_period = 0;  ///< [s] also call on_key_moment this often while executing (0: never)
+  double state_log_period = 0.1;  ///< [s] between "state" records (base pose, TCP positions)
   EstimatorOptions estimator = DefaultEstimator();
   static EstimatorOptions DefaultEstimator() {
     EstimatorOptions e;
@@ -102,6 +103,7 @@ class Executive {
   SceneEstimator estimator_;
   std::uint64_t next_plan_id_ = 1;
   double last_report_time_ = -1;
+  double next_state_log_ = 0;
   double stale_for_ = 0;
 };
 

@@ -1,8 +1,15 @@
 #include "execution/executive.h"
+#include "execution/log_plot.h"
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -226,6 +233,50 @@ TEST(ExecutiveTest, AScriptedBinShiftRetargetsTheActivatedPlanAndKeepsTheCommitt
     }
   }
   std::printf("outcome: %s\n", r.completed ? "completed" : r.failure.c_str());
+}
+
+// A run killed mid-way leaves a log whose every line is a complete record (written and flushed
+// record by record), and `saki log plot` draws it.
+TEST(ExecutiveTest, AKilledRunsLogParsesUpToItsLastRecord) {
+  const auto dir = std::filesystem::temp_directory_path() / "saki_executive_killed";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const sim::TaskLayout layout = sim::MakeLayout("s4", 1);
+  sim::WriteTaskWorld(layout, dir / "world");
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {  // the run, until it is killed
+    sim::World world = sim::LoadTaskWorld(layout, dir / "world");
+    sim::MujocoBackend backend(world);
+    sim::SimulatedCamera camera(world, layout, 1);
+    RunLog log(dir / "run.log.jsonl");
+    Executive executive(world.robot(), backend, camera, log);
+    executive.Run(assembly::LoadGoal(core::AssetPath("goals/s4.goal.json")),
+                  assembly::LoadSkillDirectory(core::AssetPath("skills")),
+                  skill::LoadObjectModels(core::AssetPath("objects")));
+    _exit(0);
+  }
+  // Kill it once it has written a good part of its log.
+  for (int i = 0; i < 400; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(dir / "run.log.jsonl", ec);
+    if (!ec && size > 20000) break;
+  }
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it was killed";
+  std::ifstream in(dir / "run.log.jsonl");
+  std::string line;
+  int records = 0;
+  while (std::getline(in, line)) {
+    EXPECT_NO_THROW(nlohmann::json::parse(line)) << "line " << records + 1;
+    ++records;
+  }
+  EXPECT_GT(records, 10);
+  EXPECT_NO_THROW(PlotRunLog(dir / "run.log.jsonl", dir / "plots"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "plots" / "visual_update.svg"));
 }
 
 }  // namespace
