@@ -224,7 +224,11 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
     bound.push_back(box.half_size.norm());
   }
   std::vector<Eigen::Matrix3d> R_body;
-  for (const Box& box : P.body_boxes) R_body.push_back(box.pose.rotation().matrix());
+  std::vector<double> body_bound;
+  for (const Box& box : P.body_boxes) {
+    R_body.push_back(box.pose.rotation().matrix());
+    body_bound.push_back(box.half_size.norm());
+  }
   std::vector<Vector3d> centres(P.spheres.size());
   auto deeper = [&](double depth, int k, const std::string& what) {
     if (depth > summary->max_penetration) {
@@ -246,16 +250,39 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
       for (std::size_t b = 0; b < P.body_boxes.size(); ++b) {
         const Box& box = P.body_boxes[b];
         if ((box.ignore_groups >> sphere.group) & 1u) continue;
+        if ((c_B - box.pose.translation()).norm() > body_bound[b] + sphere.radius) continue;
         Vector3d gradient;
         const double depth = sphere.radius - BoxSignedDistance(R_body[b], box.pose.translation(),
                                                                box.half_size, c_B, &gradient);
-        deeper(depth, k, sphere.name + " inside the robot's " + box.name);
+        if (depth > summary->max_penetration) {
+          deeper(depth, k, sphere.name + " inside the robot's " + box.name);
+        }
+      }
+    }
+    // Broad phase between the arms: the spheres of one side within one bounding sphere.
+    bool arms_near = false;
+    if (!P.self_pairs.empty()) {
+      Vector3d lo = Vector3d::Constant(INFINITY), hi = -lo;
+      double r_max = 0;
+      for (const auto& pair : P.self_pairs) {
+        lo = lo.cwiseMin(centres[pair[0]]);
+        hi = hi.cwiseMax(centres[pair[0]]);
+        r_max = std::max(r_max, P.spheres[pair[0]].radius);
+      }
+      const Vector3d mid = 0.5 * (lo + hi);
+      const double arm_bound = 0.5 * (hi - lo).norm() + r_max;
+      for (const auto& pair : P.self_pairs) {
+        if ((centres[pair[1]] - mid).norm() < arm_bound + P.spheres[pair[1]].radius) {
+          arms_near = true;
+          break;
+        }
       }
     }
     for (const auto& pair : P.self_pairs) {
+      if (!arms_near) break;
       const Sphere &a = P.spheres[pair[0]], &b = P.spheres[pair[1]];
-      deeper(a.radius + b.radius - (centres[pair[0]] - centres[pair[1]]).norm(), k,
-             a.name + " inside " + b.name);
+      const double depth = a.radius + b.radius - (centres[pair[0]] - centres[pair[1]]).norm();
+      if (depth > summary->max_penetration) deeper(depth, k, a.name + " inside " + b.name);
     }
     for (std::size_t s = 0; s < P.spheres.size(); ++s) {
       const Sphere& sphere = P.spheres[s];
