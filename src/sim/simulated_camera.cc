@@ -167,7 +167,7 @@ std::vector<scene::Observation> SimulatedCamera::Poll() {
   if (world_.time() + 1e-9 < next_frame_) return out;
   next_frame_ = world_.time() + 1.0 / options_.rate;
   for (const TaskObject& object : layout_.objects) {
-    if (Visible(object)) out.push_back(Observe(object));
+    if (object.observable && Visible(object)) out.push_back(Observe(object));
   }
   return out;
 }

@@ -2,6 +2,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -179,6 +180,59 @@ TaskLayout MakeTapeLocal(std::uint64_t seed) {
   return L;
 }
 
+TaskLayout MakeS5(std::uint64_t seed) {
+  Sampler rng(seed);
+  TaskLayout L;
+  L.task = "s5";
+  L.seed = seed;
+  const double distance = rng.Uniform(1.3, 1.9), bearing = rng.Uniform(-0.6, 0.6);
+  TaskObject table{"table",
+                   "table",
+                   Box(1.2, 0.7, 0.75),
+                   Placed(distance * std::cos(bearing), distance * std::sin(bearing), 0.375,
+                          bearing + rng.Uniform(-0.4, 0.4)),
+                   false,
+                   0.0,
+                   Eigen::Vector3d(0.45, 0.32, 0.2)};
+  const Eigen::Vector3d to_robot = table.pose.rotation().Inverse() * (-table.pose.translation());
+  TaskObject cup{
+      "cup", "cup", Cylinder(0.04, 0.1), {}, true, 0.15, Eigen::Vector3d(0.95, 0.95, 0.9)};
+  cup.ring_inner_radius = 0.035;
+  cup.bottom = true;
+  TaskObject tray{"tray", "tray", OpenBox(0.3, 0.2, 0.04),        {},
+                  false,  0.0,    Eigen::Vector3d(0.25, 0.3, 0.6)};
+  for (int tries = 0;; ++tries) {
+    SAKI_THROW_UNLESS(tries < 2000, "s5 layout: no cup and tray placement found");
+    const Eigen::Vector2d c(rng.Uniform(-0.48, 0.48), rng.Uniform(-0.23, 0.23));
+    const Eigen::Vector2d t(rng.Uniform(-0.43, 0.43), rng.Uniform(-0.23, 0.23));
+    if (c.dot(to_robot.head<2>()) < 0 || t.dot(to_robot.head<2>()) < -0.05) continue;
+    const double apart = (c - t).norm();
+    if (apart < 0.25 || apart > 0.45) continue;
+    const Eigen::Vector3d cw = table.pose * Eigen::Vector3d(c.x(), c.y(), 0.375 + 0.05);
+    const Eigen::Vector3d tw = table.pose * Eigen::Vector3d(t.x(), t.y(), 0.375 + 0.02);
+    cup.pose = Placed(cw.x(), cw.y(), cw.z(), rng.Uniform(-kPi, kPi));
+    tray.pose = Placed(tw.x(), tw.y(), tw.z(), rng.Uniform(-kPi, kPi));
+    break;
+  }
+  L.objects = {table, cup, tray};
+  for (int b = 0; b < 3; ++b) {  // the balls, resting on the cup's bottom and on each other
+    scene::Geometry g;
+    g.shape = scene::Shape::kSphere;
+    g.size = Eigen::VectorXd::Constant(1, 0.012);
+    const double a = 2.1 * b;
+    const Eigen::Vector3d p =
+        cup.pose.translation() +
+        Eigen::Vector3d(0.014 * std::cos(a), 0.014 * std::sin(a), -0.045 + 0.013 + 0.025 * b);
+    TaskObject ball{"ball" + std::to_string(b),     "ball", g,
+                    Placed(p.x(), p.y(), p.z(), 0), true,   0.01,
+                    Eigen::Vector3d(0.9, 0.2, 0.6)};
+    ball.observable = false;
+    L.objects.push_back(ball);
+  }
+  L.robot_start = Eigen::Vector3d(0, 0, rng.Uniform(-kPi, kPi));
+  return L;
+}
+
 // L1's first two stages in one world: S4's table, can and floor bin, and a second table with the
 // tape and basket 1.6–2.4 m from the bin, its near edge facing the bin, clear of everything else
 // by 0.9 m (room to drive), within 3.6 m of the robot's start (seen by the first scan).
@@ -252,6 +306,14 @@ void WriteObject(std::ostream& out, const TaskObject& o) {
           << q.w() << " " << q.x() << " " << q.y() << " " << q.z() << "\" " << material
           << " mass=\"" << segment_mass << "\" condim=\"6\" friction=\"1.0 0.02 0.002\"/>\n";
     }
+    if (o.bottom) {
+      out << "      <geom name=\"" << o.body << "_bottom\" type=\"cylinder\" size=\"" << r_out
+          << " 0.0025\" pos=\"0 0 " << -h + 0.0025 << "\" " << material << " mass=\""
+          << segment_mass << "\" condim=\"6\" friction=\"1.0 0.02 0.002\"/>\n";
+    }
+  } else if (o.geometry.shape == scene::Shape::kSphere) {
+    out << "      <geom name=\"" << o.body << "\" type=\"sphere\" size=\"" << s[0] << "\" "
+        << material << mass << "/>\n";
   } else if (o.geometry.shape == scene::Shape::kCylinder) {
     out << "      <geom name=\"" << o.body << "\" type=\"cylinder\" size=\"" << s[0] << " "
         << s[1] / 2 << "\" " << material << mass << "/>\n";
@@ -291,11 +353,12 @@ const TaskObject& TaskLayout::object(std::string_view body) const {
   throw Error("task layout " + task + ": no object \"" + std::string(body) + "\"");
 }
 
-std::vector<std::string> TaskNames() { return {"s4", "tape_local", "l1_ab"}; }
+std::vector<std::string> TaskNames() { return {"s4", "s5", "tape_local", "l1_ab"}; }
 
 TaskLayout MakeLayout(std::string_view task, std::uint64_t seed) {
   if (task == "s4") return MakeS4(seed);
   if (task == "tape_local") return MakeTapeLocal(seed);
+  if (task == "s5") return MakeS5(seed);
   if (task == "l1_ab") return MakeL1ab(seed);
   std::string known;
   for (const std::string& n : TaskNames()) known += (known.empty() ? "" : ", ") + n;
@@ -406,6 +469,41 @@ TaskCheck Inside(const TaskLayout& layout, const World& world, const std::string
 TaskCheck CheckTask(const TaskLayout& layout, const World& world) {
   if (layout.task == "s4") return Inside(layout, world, "can", "bin");
   if (layout.task == "tape_local") return Inside(layout, world, "tape", "basket");
+  if (layout.task == "s5") {
+    TaskCheck all;
+    all.success = true;
+    for (const TaskObject& o : layout.objects) {
+      if (o.class_name != "ball") continue;
+      const TaskCheck b = Inside(layout, world, o.body, "tray");
+      all.success &= b.success;
+      all.detail += b.detail + "; ";
+      all.stages.push_back(b.stages[0]);
+    }
+    // The cup upright, on the table, let go.
+    const int cup = world.BodyId("cup");
+    const core::SE3 X = world.BodyPose(cup);
+    const double tilt = std::acos(std::clamp(X.rotation().matrix()(2, 2), -1.0, 1.0));
+    const double table_top = layout.object("table").pose.translation().z() + 0.375;
+    const bool down = std::abs(X.translation().z() - (table_top + 0.05)) < 0.01;
+    bool held = false;
+    const mjModel* m = world.model();
+    const mjData* d = world.data();
+    for (int c = 0; c < d->ncon; ++c) {
+      const int b1 = m->geom_bodyid[d->contact[c].geom1], b2 = m->geom_bodyid[d->contact[c].geom2];
+      const int other = b1 == cup ? b2 : b2 == cup ? b1 : -1;
+      const char* name = other >= 0 ? mj_id2name(m, mjOBJ_BODY, other) : nullptr;
+      held |= name != nullptr && std::string(name).find("finger") != std::string::npos;
+    }
+    const bool placed = tilt < 0.3 && down && !held;
+    all.success &= placed;
+    std::ostringstream s;
+    s.precision(3);
+    s << "cup tilt " << tilt << " rad, " << (down ? "on the table" : "not on the table") << ", "
+      << (held ? "still held" : "released");
+    all.detail += s.str();
+    all.stages.emplace_back("cup_placed_upright", placed);
+    return all;
+  }
   if (layout.task == "l1_ab") {
     const TaskCheck a = Inside(layout, world, "can", "bin");
     const TaskCheck b = Inside(layout, world, "tape", "basket");

@@ -30,6 +30,8 @@ struct TaskObject {
   /// [m] > 0: the cylinder is a ring (a roll of tape) with this inner radius, built from wall
   /// segments, so that a gripper can pinch its wall.
   double ring_inner_radius = 0;
+  bool bottom = false;     ///< a ring with a bottom: an open-topped cup
+  bool observable = true;  ///< false: the camera does not report it (the balls in a cup)
 };
 
 /// A seeded task layout: where everything starts.
@@ -56,6 +58,10 @@ std::vector<std::string> TaskNames();
 ///    0.035 m, 0.05 m high) and an open 0.3 × 0.22 × 0.12 m basket on the table, both in the
 ///    half facing the robot within 0.3 m of that edge and 0.12 m or more inside the others,
 ///    0.25–0.5 m apart; the robot at the origin facing the table within ±0.5 rad;
+///  - s5: a 1.2 × 0.7 × 0.75 m table 1.3–1.9 m from the robot (bearing ±0.6 rad, yaw ±0.4 rad);
+///    an open cup (outer radius 0.04 m, 0.1 m high, 5 mm walls and bottom) holding three 12 mm
+///    balls, and an open 0.3 × 0.2 × 0.04 m tray on the table half facing the robot, 0.25–0.45 m
+///    apart, ≥ 0.12 m inside the edges; the robot at the origin facing a random heading;
 ///  - l1_ab: the s4 layout of the same seed plus a 1.0 × 0.6 × 0.75 m second table 1.6–2.4 m
 ///    from the bin (0.9 m clear of it and of the first table, within 3.6 m of the start) with the
 ///    tape and basket placed as in tape_local on its edge facing the bin.
@@ -80,8 +86,9 @@ struct TaskCheck {
 };
 
 /// The task's success check on the world's current state: s4 — the can's centre inside the bin's
-/// inner volume; tape_local — the tape's centre inside the basket's inner volume; l1_ab — both
-/// (each a stage). (Trials wait for Resting() first.)
+/// inner volume; tape_local — the tape's centre inside the basket's inner volume; s5 — every ball
+/// inside the tray, the cup upright (tilt below 0.3 rad) and set down (on the table, touching
+/// no finger); l1_ab — both of its stages. (Trials wait for Resting() first.)
 TaskCheck CheckTask(const TaskLayout& layout, const World& world);
 
 /// Whether every free object of the layout moves slower than 0.05 m/s (linear, at its centre
