@@ -150,6 +150,7 @@ void AddEvalCommand(CLI::App& app) {
                                                      : std::filesystem::path(o->out);
     int successes = 0;
     std::map<std::string, int> causes;
+    std::map<std::string, std::pair<int, int>> stages;  // held at the end / trials
     std::vector<double> replan_ms, wall;
     for (int i = 0; i < o->trials; ++i) {
       eval::TrialOptions t;
@@ -170,6 +171,11 @@ void AddEvalCommand(CLI::App& app) {
       }
       successes += r.success;
       if (!r.success) ++causes[r.cause_class];
+      for (const auto& [stage, ok] : r.stages) {
+        auto& [n, total] = stages[stage];
+        n += ok;
+        ++total;
+      }
       replan_ms.insert(replan_ms.end(), r.run.replan_ms.begin(), r.run.replan_ms.end());
       wall.push_back(r.wall_seconds);
       std::printf("trial %d seed %llu: %s%s (%.1f s wall, %d replans)\n", i + 1,
@@ -185,6 +191,11 @@ void AddEvalCommand(CLI::App& app) {
     PrintLatency(replan_ms);
     std::printf("\n");
     for (const auto& [cause, count] : causes) std::printf("cause %s: %d\n", cause.c_str(), count);
+    if (stages.size() > 1) {
+      for (const auto& [stage, counts] : stages) {
+        std::printf("stage %s: %d/%d\n", stage.c_str(), counts.first, counts.second);
+      }
+    }
     const eval::Interval ci = eval::Wilson(successes, o->trials);
     std::printf("RESULT %s %s %d/%d (%.0f%%) [%.2f, %.2f]\n", o->world.c_str(), condition.c_str(),
                 successes, o->trials, 100.0 * successes / o->trials, ci.lo, ci.hi);

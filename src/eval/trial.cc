@@ -78,14 +78,15 @@ TrialResult RunTrial(const TrialOptions& o) {
   out.run =
       executive.Run(goal, assembly::LoadSkillDirectory(skills), skill::LoadObjectModels(objects));
   out.cause = out.run.failure;
-  if (out.run.completed) {
-    for (double waited = 0; waited < 5.0 && !sim::Resting(layout, world); waited += 0.1) {
-      backend.Advance(0.1);
-    }
-    const sim::TaskCheck check = sim::CheckTask(layout, world);
-    out.check = check.detail;
-    if (!check.success) out.cause = "missed target: " + check.detail;
+  // The world's check, after the objects come to rest (up to 5 s); a failed run's cause stands,
+  // its stages are still read.
+  for (double waited = 0; waited < 5.0 && !sim::Resting(layout, world); waited += 0.1) {
+    backend.Advance(0.1);
   }
+  const sim::TaskCheck check = sim::CheckTask(layout, world);
+  out.check = check.detail;
+  out.stages = check.stages;
+  if (out.run.completed && !check.success) out.cause = "missed target: " + check.detail;
   out.success = out.cause.empty();
   out.cause_class = out.success ? "" : CauseClass(out.cause);
   snapshot("end");

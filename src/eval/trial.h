@@ -29,7 +29,10 @@ struct TrialResult {
   bool success = false;
   std::string cause;  ///< empty on success: "planning failure: …", "drop: …", "missed target: …"
   std::string cause_class;  ///< the cause's first word(s): "planning failure", "drop", "timeout", …
-  std::string check;        ///< what the world's check measured (when it ran)
+  std::string check;        ///< what the world's check measured (after every trial)
+  /// The world's stages (l1_ab: can_in_bin, tape_in_basket) and whether each holds at the end,
+  /// read even when the trial failed (a failed second stage still shows a done first one).
+  std::vector<std::pair<std::string, bool>> stages;
   execution::RunResult run;
   sim::TrackingStats tracking;
   double wall_seconds = 0;
