@@ -36,6 +36,13 @@ std::string RoleEntity(const assembly::Invocation& inv, const skill::SkillAsset&
   return "";
 }
 
+// The entity a goal argument names ("board_1.region_a" → "board_1").
+std::string EntityOf(const std::string& argument) { return argument.substr(0, argument.find('.')); }
+
+bool Contains(const std::vector<std::string>& v, const std::string& x) {
+  return std::find(v.begin(), v.end(), x) != v.end();
+}
+
 // Path sample of `plan` whose plan time is the first at or after `tau`; −1 if none before the end.
 int BoundarySample(const wholebody::InvocationPlan& plan, double tau) {
   const int K = static_cast<int>(plan.z.size());
@@ -137,7 +144,12 @@ bool Executive::Tick(robot::RobotState* state) {
   return true;
 }
 
-bool Executive::Scan(const std::vector<std::string>& needed, std::string* failure) {
+std::string Executive::WatchdogMessage() const {
+  return "watchdog: no robot report for " + std::to_string(options_.report_timeout) + " s";
+}
+
+Executive::ScanOutcome Executive::Scan(const std::vector<std::string>& needed,
+                                       std::string* missing_message) {
   robot::RobotState state;
   auto missing = [&] {
     std::vector<std::string> out;
@@ -149,14 +161,10 @@ bool Executive::Scan(const std::vector<std::string>& needed, std::string* failur
   const int headings = static_cast<int>(std::ceil(2 * M_PI / options_.scan_step));
   for (int h = 0; h <= headings; ++h) {
     for (double t = 0; t < options_.scan_settle; t += options_.tick) {
-      if (!Tick(&state)) {
-        *failure =
-            "watchdog: no robot report for " + std::to_string(options_.report_timeout) + " s";
-        return false;
-      }
+      if (!Tick(&state)) return ScanOutcome::kWatchdog;
     }
     const std::vector<std::string> still = missing();
-    if (still.empty()) return true;
+    if (still.empty()) return ScanOutcome::kAllSeen;
     if (h == headings) break;
     // Turn in place to the next heading and observe on the way.
     const VectorXd z0 = state.z;
@@ -172,17 +180,13 @@ bool Executive::Scan(const std::vector<std::string>& needed, std::string* failur
                    .Add("heading", z1[2])
                    .Add("missing", static_cast<int>(still.size())));
     while (robot_.now() < turn.end_time() + 0.05) {
-      if (!Tick(&state)) {
-        *failure =
-            "watchdog: no robot report for " + std::to_string(options_.report_timeout) + " s";
-        return false;
-      }
+      if (!Tick(&state)) return ScanOutcome::kWatchdog;
     }
   }
   std::string list;
   for (const std::string& id : missing()) list += (list.empty() ? "" : ", ") + id;
-  *failure = "scan: never saw " + list + " in a full turn";
-  return false;
+  *missing_message = "scan: never saw " + list + " in a full turn";
+  return ScanOutcome::kSomeMissing;
 }
 
 RunResult Executive::Run(const assembly::Goal& goal,
@@ -208,28 +212,23 @@ RunResult Executive::Run(const assembly::Goal& goal,
   while (!remaining.empty()) {
     std::vector<std::string> needed;
     for (const assembly::GoalPredicate& p : remaining) {
-      for (const std::string& a : p.arguments) needed.push_back(a.substr(0, a.find('.')));
+      for (const std::string& a : p.arguments) needed.push_back(EntityOf(a));
     }
-    std::string failure;
-    if (!Scan(needed, &failure) && !failure.empty() && failure.rfind("scan:", 0) != 0) {
-      return fail(failure);  // the watchdog, not a missing entity
-    }
+    std::string missing;
+    if (Scan(needed, &missing) == ScanOutcome::kWatchdog) return fail(WatchdogMessage());
     // Ready: every entity seen and every predicate it depends on done or ready.
     auto seen = [&](const assembly::GoalPredicate& p) {
-      return std::all_of(p.arguments.begin(), p.arguments.end(), [&](const std::string& a) {
-        return estimator_.scene().has(a.substr(0, a.find('.')));
-      });
+      return std::all_of(p.arguments.begin(), p.arguments.end(),
+                         [&](const std::string& a) { return estimator_.scene().has(EntityOf(a)); });
     };
     std::vector<std::string> ready;
     for (bool grew = true; grew;) {
       grew = false;
       for (const assembly::GoalPredicate& p : remaining) {
-        if (std::find(ready.begin(), ready.end(), p.id) != ready.end() || !seen(p)) continue;
+        if (Contains(ready, p.id) || !seen(p)) continue;
         bool deps = true;
         for (const assembly::Dependency& d : goal.dependencies) {
-          if (d.after != p.id) continue;
-          deps &= std::find(done.begin(), done.end(), d.before) != done.end() ||
-                  std::find(ready.begin(), ready.end(), d.before) != ready.end();
+          if (d.after == p.id) deps &= Contains(done, d.before) || Contains(ready, d.before);
         }
         if (deps) {
           ready.push_back(p.id);
@@ -237,17 +236,14 @@ RunResult Executive::Run(const assembly::Goal& goal,
         }
       }
     }
-    if (ready.empty())
-      return fail(failure.empty() ? "scan: the goal's entities not seen" : failure);
+    if (ready.empty()) return fail(missing);
     assembly::Goal round;
     round.format = goal.format;
     for (const assembly::GoalPredicate& p : remaining) {
-      if (std::find(ready.begin(), ready.end(), p.id) != ready.end()) round.predicates.push_back(p);
+      if (Contains(ready, p.id)) round.predicates.push_back(p);
     }
     for (const assembly::Dependency& d : goal.dependencies) {
-      const bool a_in = std::find(ready.begin(), ready.end(), d.before) != ready.end();
-      const bool b_in = std::find(ready.begin(), ready.end(), d.after) != ready.end();
-      if (a_in && b_in) round.dependencies.push_back(d);
+      if (Contains(ready, d.before) && Contains(ready, d.after)) round.dependencies.push_back(d);
     }
     state = robot_.Report();
     assembly::AssemblyOptions assembly_options;
@@ -263,12 +259,10 @@ RunResult Executive::Run(const assembly::Goal& goal,
             .Add("invocations", static_cast<int>(sequence.invocations.size()))
             .Add("predicates_left", static_cast<int>(remaining.size() - round.predicates.size())));
     for (const std::string& id : ready) done.push_back(id);
-    remaining.erase(std::remove_if(remaining.begin(), remaining.end(),
-                                   [&](const assembly::GoalPredicate& p) {
-                                     return std::find(ready.begin(), ready.end(), p.id) !=
-                                            ready.end();
-                                   }),
-                    remaining.end());
+    remaining.erase(
+        std::remove_if(remaining.begin(), remaining.end(),
+                       [&](const assembly::GoalPredicate& p) { return Contains(ready, p.id); }),
+        remaining.end());
 
     // 3. The invocations, one after another, each from the measured state.
     for (const assembly::Invocation& inv : sequence.invocations) {
@@ -329,8 +323,7 @@ RunResult Executive::Run(const assembly::Goal& goal,
       const int arm = source.problem.arm;  // the model arm index the plan drives
       while (!(completed && settled)) {
         if (!Tick(&state)) {
-          return fail("watchdog: no robot report for " + std::to_string(options_.report_timeout) +
-                      " s");
+          return fail(WatchdogMessage());
         }
         for (const robot::RobotEvent& e : state.events) {
           using Kind = robot::RobotEvent::Kind;

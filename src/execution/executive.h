@@ -92,7 +92,10 @@ class Executive {
   // One tick: advance, report, observations. False if the watchdog fired.
   bool Tick(robot::RobotState* state);
   void Observe();
-  bool Scan(const std::vector<std::string>& needed, std::string* failure);
+  // Observes at each heading of a full turn in place until every entity in `needed` is known.
+  enum class ScanOutcome { kAllSeen, kSomeMissing, kWatchdog };
+  ScanOutcome Scan(const std::vector<std::string>& needed, std::string* missing_message);
+  std::string WatchdogMessage() const;
   void LogEvents(const robot::RobotState& state);
 
   const robot::Model& model_;

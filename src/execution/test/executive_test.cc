@@ -22,6 +22,24 @@
 namespace saki::execution {
 namespace {
 
+// A fresh folder under the temporary directory with the s4 world of `seed` written into it.
+std::filesystem::path S4Folder(const std::string& name, std::uint64_t seed,
+                               sim::TaskLayout* layout) {
+  const auto dir = std::filesystem::temp_directory_path() / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  *layout = sim::MakeLayout("s4", seed);
+  sim::WriteTaskWorld(*layout, dir / "world");
+  return dir;
+}
+
+// The executive on the bundled S4 goal, skills and object models.
+RunResult RunS4(Executive& executive) {
+  return executive.Run(assembly::LoadGoal(core::AssetPath("goals/s4.goal.json")),
+                       assembly::LoadSkillDirectory(core::AssetPath("skills")),
+                       skill::LoadObjectModels(core::AssetPath("objects")));
+}
+
 // A robot whose reports stop arriving after `live_for` seconds (a lost connection): the clock in
 // its reports freezes while the simulation keeps running.
 class LosesReports final : public robot::RobotBackend {
@@ -54,10 +72,8 @@ class LosesReports final : public robot::RobotBackend {
 };
 
 TEST(ExecutiveTest, ALostReportStopsTheRobotWithinTheWatchdogTimeAndTheLogParses) {
-  const sim::TaskLayout layout = sim::MakeLayout("s4", 0);
-  const auto dir = std::filesystem::temp_directory_path() / "saki_executive_watchdog";
-  std::filesystem::remove_all(dir);
-  sim::WriteTaskWorld(layout, dir / "world");
+  sim::TaskLayout layout;
+  const auto dir = S4Folder("saki_executive_watchdog", 0, &layout);
   sim::World world = sim::LoadTaskWorld(layout, dir / "world");
   sim::MujocoBackend backend(world);
   LosesReports robot(backend, 1.0);
@@ -67,9 +83,7 @@ TEST(ExecutiveTest, ALostReportStopsTheRobotWithinTheWatchdogTimeAndTheLogParses
   {
     RunLog log(dir / "run.log.jsonl");
     Executive executive(world.robot(), robot, camera, log, options);
-    r = executive.Run(assembly::LoadGoal(core::AssetPath("goals/s4.goal.json")),
-                      assembly::LoadSkillDirectory(core::AssetPath("skills")),
-                      skill::LoadObjectModels(core::AssetPath("objects")));
+    r = RunS4(executive);
   }
   EXPECT_FALSE(r.completed);
   EXPECT_NE(r.failure.find("watchdog"), std::string::npos) << r.failure;
@@ -157,10 +171,8 @@ std::vector<nlohmann::json> ReadLog(const std::filesystem::path& file) {
 }
 
 TEST(ExecutiveTest, AScriptedBinShiftRetargetsTheActivatedPlanAndKeepsTheCommittedPrefix) {
-  const sim::TaskLayout layout = sim::MakeLayout("s4", 0);
-  const auto dir = std::filesystem::temp_directory_path() / "saki_executive_shift";
-  std::filesystem::remove_all(dir);
-  sim::WriteTaskWorld(layout, dir / "world");
+  sim::TaskLayout layout;
+  const auto dir = S4Folder("saki_executive_shift", 0, &layout);
   sim::World world = sim::LoadTaskWorld(layout, dir / "world");
   sim::MujocoBackend backend(world);
   Recording robot(backend);
@@ -178,9 +190,7 @@ TEST(ExecutiveTest, AScriptedBinShiftRetargetsTheActivatedPlanAndKeepsTheCommitt
     RunLog log(dir / "run.log.jsonl");
     Executive executive(world.robot(), robot, camera, log);
     camera.Watch(&executive);
-    r = executive.Run(assembly::LoadGoal(core::AssetPath("goals/s4.goal.json")),
-                      assembly::LoadSkillDirectory(core::AssetPath("skills")),
-                      skill::LoadObjectModels(core::AssetPath("objects")));
+    r = RunS4(executive);
   }
   ASSERT_GT(camera.shift_time, 0) << "the bin was never seen after the shift time";
   const std::vector<nlohmann::json> log = ReadLog(dir / "run.log.jsonl");
@@ -238,11 +248,8 @@ TEST(ExecutiveTest, AScriptedBinShiftRetargetsTheActivatedPlanAndKeepsTheCommitt
 // A run killed mid-way leaves a log whose every line is a complete record (written and flushed
 // record by record), and `saki log plot` draws it.
 TEST(ExecutiveTest, AKilledRunsLogParsesUpToItsLastRecord) {
-  const auto dir = std::filesystem::temp_directory_path() / "saki_executive_killed";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  const sim::TaskLayout layout = sim::MakeLayout("s4", 1);
-  sim::WriteTaskWorld(layout, dir / "world");
+  sim::TaskLayout layout;
+  const auto dir = S4Folder("saki_executive_killed", 1, &layout);
   const pid_t child = fork();
   ASSERT_GE(child, 0);
   if (child == 0) {  // the run, until it is killed
@@ -251,9 +258,7 @@ TEST(ExecutiveTest, AKilledRunsLogParsesUpToItsLastRecord) {
     sim::SimulatedCamera camera(world, layout, 1);
     RunLog log(dir / "run.log.jsonl");
     Executive executive(world.robot(), backend, camera, log);
-    executive.Run(assembly::LoadGoal(core::AssetPath("goals/s4.goal.json")),
-                  assembly::LoadSkillDirectory(core::AssetPath("skills")),
-                  skill::LoadObjectModels(core::AssetPath("objects")));
+    RunS4(executive);
     _exit(0);
   }
   // Kill it once it has written a good part of its log.
