@@ -98,8 +98,9 @@ void AddRunCommand(CLI::App& app) {
     const sim::TrackingStats& tr = r.tracking;
     std::printf(
         "\ntracking: base max %.3f m (RMS %.3f), yaw max %.3f rad, joints max %.3f rad "
-        "(RMS %.3f)\n",
-        tr.max_base_position, tr.rms_base_position, tr.max_base_yaw, tr.max_joint, tr.rms_joint);
+        "(RMS %.3f; %s at %.2f s)\n",
+        tr.max_base_position, tr.rms_base_position, tr.max_base_yaw, tr.max_joint, tr.rms_joint,
+        r.worst_joint.empty() ? "-" : r.worst_joint.c_str(), tr.max_joint_time);
     std::printf("log: %s (%ld records)\n", r.log.c_str(), r.log_records);
     if (r.success) {
       std::printf("outcome: success\n");

@@ -99,6 +99,9 @@ TrialResult RunTrial(const TrialOptions& o) {
     sim::WritePng(o.render / "keyframes.png", strip);
   }
   out.tracking = backend.tracking();
+  if (out.tracking.max_joint_index >= 0) {
+    out.worst_joint = world.robot().config_names()[out.tracking.max_joint_index];
+  }
   out.log = log.file();
   out.log_records = log.records();
   out.wall_seconds =

@@ -35,6 +35,7 @@ struct TrialResult {
   std::vector<std::pair<std::string, bool>> stages;
   execution::RunResult run;
   sim::TrackingStats tracking;
+  std::string worst_joint;  ///< the configuration entry of tracking.max_joint ("" if none)
   double wall_seconds = 0;
   std::filesystem::path log;
   long log_records = 0;
