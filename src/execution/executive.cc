@@ -189,6 +189,244 @@ Executive::ScanOutcome Executive::Scan(const std::vector<std::string>& needed,
   return ScanOutcome::kSomeMissing;
 }
 
+void Executive::KeyMoment(const robot::RobotState& state, const std::string& label) {
+  if (options_.on_key_moment) options_.on_key_moment(state, label);
+}
+
+std::string Executive::RunInvocation(const assembly::Invocation& inv,
+                                     const std::vector<assembly::AssetEntry>& skills,
+                                     const std::map<std::string, skill::ObjectModel>& objects,
+                                     robot::RobotState& state, RunResult& result) {
+  const skill::SkillAsset& asset = AssetOf(inv, skills);
+  const std::string object = RoleEntity(inv, asset, skill::RoleKind::kManipulated);
+  const std::string reference = inv.binding(asset.adaptation.goal_anchor).entity;
+  auto reference_xy = [&] {
+    return Eigen::Vector2d(
+        estimator_.scene().entity(reference).estimate.pose.translation().head<2>());
+  };
+  grounding::GroundingOptions grounding_options = options_.grounding;
+  grounding_options.robot_position = state.z.head<2>();
+  grounding::InvocationTargets targets;
+  try {
+    targets =
+        grounding::CompileInvocation(inv, asset, estimator_.scene(), objects, grounding_options);
+  } catch (const Error& e) {
+    return std::string("planning failure: ") + e.what();
+  }
+  LogRecord request("solve_request", robot_.now());
+  request.Add("invocation", inv.id).Add("kind", "initial");
+  for (const auto& [id, rev] : targets.consumed) request.Add("consumed:" + id, rev);
+  log_.Write(request);
+  const auto t0 = std::chrono::steady_clock::now();
+  wholebody::InvocationPlan source =
+      wholebody::Solve(model_, targets, estimator_.scene(), state.z, options_.solve);
+  result.initial_solve_ms += Ms(t0);
+  log_.Write(LogRecord("solve_result", robot_.now())
+                 .Add("invocation", inv.id)
+                 .Add("status", wholebody::StatusName(source.summary.status))
+                 .Add("message", source.summary.message)
+                 .Add("duration", source.plan.duration())
+                 .Add("ms", Ms(t0)));
+  if (source.summary.status != wholebody::Status::kOk) {
+    return "planning failure: " + inv.id + ": " + source.summary.message;
+  }
+  source.plan.id = next_plan_id_++;
+  source.plan.start_time = robot_.now();
+  robot_.Send(source.plan, source.plan.start_time);
+  KeyMoment(state, inv.id + " start");
+  log_.Write(LogRecord("promotion", robot_.now())
+                 .Add("plan", static_cast<double>(source.plan.id))
+                 .Add("invocation", inv.id)
+                 .Add("final_target", Vec3(targets.samples.back().position)));
+  grounding::InvocationTargets source_targets = targets;
+  // Where the destination estimate was when the source's targets were made (and the pending
+  // plan's): a later shift of it retargets the unexecuted part.
+  Eigen::Vector2d source_reference = reference_xy(), pending_reference = source_reference;
+  std::optional<wholebody::InvocationPlan> pending;  // promoted, not yet reported active
+  grounding::InvocationTargets pending_targets;
+  std::uint64_t active = 0;
+  bool completed = false, settled = false;
+  int failures = 0;
+  bool replans_exhausted = false;
+  double last_replan = -1e9;
+  const double started = robot_.now();
+  double next_key = started + options_.key_period;
+  const int arm = source.problem.arm;  // the model arm index the plan drives
+  while (!(completed && settled)) {
+    if (!Tick(&state)) {
+      return WatchdogMessage();
+    }
+    for (const robot::RobotEvent& e : state.events) {
+      using Kind = robot::RobotEvent::Kind;
+      if (e.kind == Kind::kPlanActivated) {
+        active = e.plan_id;
+        if (pending && pending->plan.id == e.plan_id) {
+          source = std::move(*pending);  // active now: the source of the next request
+          source_targets = pending_targets;
+          source_reference = pending_reference;
+          pending.reset();
+        }
+      } else if (e.kind == Kind::kPlanCompleted && e.plan_id == source.plan.id) {
+        completed = true;
+      } else if (e.kind == Kind::kGripperCommand && e.arm == arm && !object.empty()) {
+        const bool closing = e.value < 0.5 * model_.arms()[arm].max_opening;
+        KeyMoment(state, closing ? "grasp" : "release");
+        if (closing && !estimator_.attached(object)) estimator_.Attach(object);
+        if (!closing && estimator_.attached(object)) estimator_.Detach(object);
+        settled = false;
+      } else if (e.kind == Kind::kGripperSettled && e.arm == arm) {
+        settled = true;
+        // A closed gripper that holds nothing has missed (or dropped) the object.
+        if (!object.empty() && estimator_.attached(object) && e.value < options_.empty_grip) {
+          robot_.Stop();
+          char what[160];
+          std::snprintf(what, sizeof(what), "drop: the gripper closed to %.1f mm: it holds no %s",
+                        1e3 * e.value, object.c_str());
+          return what;
+        }
+      } else if (e.kind == Kind::kStopped) {
+        return "the robot stopped";
+      }
+    }
+    if (source.plan.gripper.empty()) settled = true;
+    if (options_.key_period > 0 && state.time >= next_key) {
+      next_key = state.time + options_.key_period;
+      KeyMoment(state, "t = " + std::to_string(static_cast<int>(std::round(state.time))) + " s");
+    }
+    if (state.time - started > options_.invocation_timeout) {
+      // Where the robot is furthest from the plan's end (what keeps it from settling).
+      Eigen::Index worst = 0;
+      (source.plan.z.back() - state.z).cwiseAbs().maxCoeff(&worst);
+      char what[256];
+      std::snprintf(what, sizeof(what),
+                    "timeout: %s (plan %llu at progress %.2f, %s, gripper %s; %s is %.4f from "
+                    "the plan's end)",
+                    inv.id.c_str(), static_cast<unsigned long long>(source.plan.id), state.progress,
+                    completed ? "completed" : "not completed", settled ? "settled" : "moving",
+                    model_.config_names()[worst].c_str(),
+                    std::abs(source.plan.z.back()[worst] - state.z[worst]));
+      return what;
+    }
+    // A held object follows the gripper.
+    if (!object.empty() && estimator_.attached(object)) {
+      const core::SE3 X_WE = model_.Pose(model_.arms()[arm].tcp, state.z);
+      estimator_.SetAttachedPose(object, X_WE * targets.grasp_X_OE.Inverse(), state.time);
+    }
+    // Visual update: has the release anchor moved?
+    if (!options_.visual_updates || completed || pending || replans_exhausted ||
+        state.time - last_replan < options_.replan_period || active != source.plan.id) {
+      continue;
+    }
+    grounding::InvocationTargets now;
+    try {
+      now =
+          grounding::CompileInvocation(inv, asset, estimator_.scene(), objects, grounding_options);
+    } catch (const Error&) {
+      continue;
+    }
+    // The destination's shift since the source's targets (the paper's online endpoint update:
+    // the recompiled g would also move with the held object, whose pose enters the layout).
+    const Eigen::Vector2d delta = reference_xy() - source_reference;
+    const double object_shift = (now.anchors.a - source_targets.anchors.a).norm();
+    const double tau = state.time + options_.commit_horizon - source.plan.start_time;
+    const int boundary = BoundarySample(source, tau);
+    if (boundary < 0) continue;  // nothing left to change
+    // Before the grasp a revised object estimate matters as much as the destination: the
+    // whole invocation is recompiled from the current estimates. After it, only the
+    // destination can move: its shift retargets the unexecuted part (paper: endpoint update).
+    const bool before_grasp = boundary < source.problem.first_transport;
+    if (delta.norm() <= options_.replan_threshold &&
+        !(before_grasp && object_shift > options_.replan_threshold)) {
+      continue;
+    }
+    last_replan = state.time;
+    // Once the release is committed the destination no longer matters.
+    bool released = false;
+    for (const wholebody::GripperEvent& g : source.problem.gripper) {
+      released |= g.arm == arm && g.sample <= boundary &&
+                  g.sample > source.problem.first_transport &&
+                  g.opening > 0.5 * model_.arms()[arm].max_opening;
+    }
+    if (released) continue;
+    const int M = static_cast<int>(source_targets.samples.size());
+    const int j = std::clamp(boundary - source.problem.first_transport, 0, M - 1);
+    grounding::RetargetResult revised;
+    if (before_grasp) {
+      revised.targets = now;
+    } else {
+      revised = grounding::Retarget(source_targets, source_targets.samples[j].s, delta);
+    }
+    LogRecord req("solve_request", state.time);
+    req.Add("invocation", inv.id)
+        .Add("kind", "replan")
+        .Add("source", static_cast<double>(source.plan.id))
+        .Add("boundary", boundary)
+        .Add("delta", VectorXd(delta));
+    for (const auto& [id, rev] : now.consumed) req.Add("consumed:" + id, rev);
+    log_.Write(req);
+    const auto t1 = std::chrono::steady_clock::now();
+    // The real-time replan (few iterations) first; if it does not meet the targets yet, the
+    // same replan run to convergence.
+    wholebody::InvocationPlan replan;
+    try {
+      replan = wholebody::Replan(model_, source, revised.targets, estimator_.scene(), boundary,
+                                 options_.solve);
+      if (replan.summary.status == wholebody::Status::kNotConverged) {
+        wholebody::SolveOptions full = options_.solve;
+        full.replan_iterations = 0;
+        replan =
+            wholebody::Replan(model_, source, revised.targets, estimator_.scene(), boundary, full);
+      }
+    } catch (const Error& e) {
+      replan.summary.status = wholebody::Status::kNotConverged;
+      replan.summary.message = e.what();
+    }
+    const double ms = Ms(t1);
+    result.replan_ms.push_back(ms);
+    ++result.replans;
+    log_.Write(LogRecord("solve_result", state.time)
+                   .Add("invocation", inv.id)
+                   .Add("kind", "replan")
+                   .Add("status", wholebody::StatusName(replan.summary.status))
+                   .Add("message", replan.summary.message)
+                   .Add("duration", replan.plan.duration())
+                   .Add("ms", ms));
+    if (replan.summary.status != wholebody::Status::kOk) {
+      ++result.replans_failed;
+      if (++failures >= options_.replan_failures_allowed && !replans_exhausted) {
+        // The budget is spent: the accepted plan runs to its end unrevised.
+        replans_exhausted = true;
+        log_.Write(LogRecord("replan_budget_exhausted", state.time)
+                       .Add("invocation", inv.id)
+                       .Add("failures", failures)
+                       .Add("last", replan.summary.message));
+      }
+      continue;  // keep the last good plan
+    }
+    failures = 0;
+    replan.plan.id = next_plan_id_++;
+    const double switch_time = replan.plan.start_time + replan.plan.t[replan.plan_index[boundary]];
+    if (switch_time < robot_.now()) continue;  // too late: the boundary has passed
+    try {
+      robot_.Send(replan.plan, switch_time);
+    } catch (const Error& e) {
+      log_.Write(LogRecord("send_refused", state.time).Add("reason", e.what()));
+      continue;
+    }
+    log_.Write(LogRecord("promotion", state.time)
+                   .Add("plan", static_cast<double>(replan.plan.id))
+                   .Add("switch_time", switch_time)
+                   .Add("final_target", Vec3(revised.targets.samples.back().position)));
+    pending_targets = revised.targets;
+    pending_reference = reference_xy();
+    pending = std::move(replan);
+  }
+  ++result.invocations_completed;
+  KeyMoment(state, inv.id + " done");
+  log_.Write(LogRecord("invocation", robot_.now()).Add("completed", inv.id));
+  return "";
+}
+
 RunResult Executive::Run(const assembly::Goal& goal,
                          const std::vector<assembly::AssetEntry>& skills,
                          const std::map<std::string, skill::ObjectModel>& objects) {
@@ -198,9 +436,6 @@ RunResult Executive::Run(const assembly::Goal& goal,
     result.robot_time = robot_.now();
     log_.Write(LogRecord("outcome", robot_.now()).Add("completed", false).Add("cause", cause));
     return result;
-  };
-  auto key = [&](const robot::RobotState& st, const std::string& label) {
-    if (options_.on_key_moment) options_.on_key_moment(st, label);
   };
   // The goal in rounds: scan until every entity the remaining predicates name is seen (or a full
   // turn); assemble and run the predicates whose entities are all known (with everything they
@@ -264,237 +499,10 @@ RunResult Executive::Run(const assembly::Goal& goal,
                        [&](const assembly::GoalPredicate& p) { return Contains(ready, p.id); }),
         remaining.end());
 
-    // 3. The invocations, one after another, each from the measured state.
+    // The invocations, one after another, each from the measured state.
     for (const assembly::Invocation& inv : sequence.invocations) {
-      const skill::SkillAsset& asset = AssetOf(inv, skills);
-      const std::string object = RoleEntity(inv, asset, skill::RoleKind::kManipulated);
-      const std::string reference = inv.binding(asset.adaptation.goal_anchor).entity;
-      auto reference_xy = [&] {
-        return Eigen::Vector2d(
-            estimator_.scene().entity(reference).estimate.pose.translation().head<2>());
-      };
-      grounding::GroundingOptions grounding_options = options_.grounding;
-      grounding_options.robot_position = state.z.head<2>();
-      grounding::InvocationTargets targets;
-      try {
-        targets = grounding::CompileInvocation(inv, asset, estimator_.scene(), objects,
-                                               grounding_options);
-      } catch (const Error& e) {
-        return fail(std::string("planning failure: ") + e.what());
-      }
-      LogRecord request("solve_request", robot_.now());
-      request.Add("invocation", inv.id).Add("kind", "initial");
-      for (const auto& [id, rev] : targets.consumed) request.Add("consumed:" + id, rev);
-      log_.Write(request);
-      const auto t0 = std::chrono::steady_clock::now();
-      wholebody::InvocationPlan source =
-          wholebody::Solve(model_, targets, estimator_.scene(), state.z, options_.solve);
-      result.initial_solve_ms += Ms(t0);
-      log_.Write(LogRecord("solve_result", robot_.now())
-                     .Add("invocation", inv.id)
-                     .Add("status", wholebody::StatusName(source.summary.status))
-                     .Add("message", source.summary.message)
-                     .Add("duration", source.plan.duration())
-                     .Add("ms", Ms(t0)));
-      if (source.summary.status != wholebody::Status::kOk) {
-        return fail("planning failure: " + inv.id + ": " + source.summary.message);
-      }
-      source.plan.id = next_plan_id_++;
-      source.plan.start_time = robot_.now();
-      robot_.Send(source.plan, source.plan.start_time);
-      key(state, inv.id + " start");
-      log_.Write(LogRecord("promotion", robot_.now())
-                     .Add("plan", static_cast<double>(source.plan.id))
-                     .Add("invocation", inv.id)
-                     .Add("final_target", Vec3(targets.samples.back().position)));
-      grounding::InvocationTargets source_targets = targets;
-      // Where the destination estimate was when the source's targets were made (and the pending
-      // plan's): a later shift of it retargets the unexecuted part.
-      Eigen::Vector2d source_reference = reference_xy(), pending_reference = source_reference;
-      std::optional<wholebody::InvocationPlan> pending;  // promoted, not yet reported active
-      grounding::InvocationTargets pending_targets;
-      std::uint64_t active = 0;
-      bool completed = false, settled = false;
-      int failures = 0;
-      bool replans_exhausted = false;
-      double last_replan = -1e9;
-      const double started = robot_.now();
-      double next_key = started + options_.key_period;
-      const int arm = source.problem.arm;  // the model arm index the plan drives
-      while (!(completed && settled)) {
-        if (!Tick(&state)) {
-          return fail(WatchdogMessage());
-        }
-        for (const robot::RobotEvent& e : state.events) {
-          using Kind = robot::RobotEvent::Kind;
-          if (e.kind == Kind::kPlanActivated) {
-            active = e.plan_id;
-            if (pending && pending->plan.id == e.plan_id) {
-              source = std::move(*pending);  // active now: the source of the next request
-              source_targets = pending_targets;
-              source_reference = pending_reference;
-              pending.reset();
-            }
-          } else if (e.kind == Kind::kPlanCompleted && e.plan_id == source.plan.id) {
-            completed = true;
-          } else if (e.kind == Kind::kGripperCommand && e.arm == arm && !object.empty()) {
-            const bool closing = e.value < 0.5 * model_.arms()[arm].max_opening;
-            key(state, closing ? "grasp" : "release");
-            if (closing && !estimator_.attached(object)) estimator_.Attach(object);
-            if (!closing && estimator_.attached(object)) estimator_.Detach(object);
-            settled = false;
-          } else if (e.kind == Kind::kGripperSettled && e.arm == arm) {
-            settled = true;
-            // A closed gripper that holds nothing has missed (or dropped) the object.
-            if (!object.empty() && estimator_.attached(object) && e.value < options_.empty_grip) {
-              robot_.Stop();
-              char what[160];
-              std::snprintf(what, sizeof(what),
-                            "drop: the gripper closed to %.1f mm: it holds no %s", 1e3 * e.value,
-                            object.c_str());
-              return fail(what);
-            }
-          } else if (e.kind == Kind::kStopped) {
-            return fail("the robot stopped");
-          }
-        }
-        if (source.plan.gripper.empty()) settled = true;
-        if (options_.key_period > 0 && state.time >= next_key) {
-          next_key = state.time + options_.key_period;
-          key(state, "t = " + std::to_string(static_cast<int>(std::round(state.time))) + " s");
-        }
-        if (state.time - started > options_.invocation_timeout) {
-          // Where the robot is furthest from the plan's end (what keeps it from settling).
-          Eigen::Index worst = 0;
-          (source.plan.z.back() - state.z).cwiseAbs().maxCoeff(&worst);
-          char what[256];
-          std::snprintf(what, sizeof(what),
-                        "timeout: %s (plan %llu at progress %.2f, %s, gripper %s; %s is %.4f from "
-                        "the plan's end)",
-                        inv.id.c_str(), static_cast<unsigned long long>(source.plan.id),
-                        state.progress, completed ? "completed" : "not completed",
-                        settled ? "settled" : "moving", model_.config_names()[worst].c_str(),
-                        std::abs(source.plan.z.back()[worst] - state.z[worst]));
-          return fail(what);
-        }
-        // A held object follows the gripper.
-        if (!object.empty() && estimator_.attached(object)) {
-          const core::SE3 X_WE = model_.Pose(model_.arms()[arm].tcp, state.z);
-          estimator_.SetAttachedPose(object, X_WE * targets.grasp_X_OE.Inverse(), state.time);
-        }
-        // Visual update: has the release anchor moved?
-        if (!options_.visual_updates || completed || pending || replans_exhausted ||
-            state.time - last_replan < options_.replan_period || active != source.plan.id) {
-          continue;
-        }
-        grounding::InvocationTargets now;
-        try {
-          now = grounding::CompileInvocation(inv, asset, estimator_.scene(), objects,
-                                             grounding_options);
-        } catch (const Error&) {
-          continue;
-        }
-        // The destination's shift since the source's targets (the paper's online endpoint update:
-        // the recompiled g would also move with the held object, whose pose enters the layout).
-        const Eigen::Vector2d delta = reference_xy() - source_reference;
-        const double object_shift = (now.anchors.a - source_targets.anchors.a).norm();
-        const double tau = state.time + options_.commit_horizon - source.plan.start_time;
-        const int boundary = BoundarySample(source, tau);
-        if (boundary < 0) continue;  // nothing left to change
-        // Before the grasp a revised object estimate matters as much as the destination: the
-        // whole invocation is recompiled from the current estimates. After it, only the
-        // destination can move: its shift retargets the unexecuted part (paper: endpoint update).
-        const bool before_grasp = boundary < source.problem.first_transport;
-        if (delta.norm() <= options_.replan_threshold &&
-            !(before_grasp && object_shift > options_.replan_threshold)) {
-          continue;
-        }
-        last_replan = state.time;
-        // Once the release is committed the destination no longer matters.
-        bool released = false;
-        for (const wholebody::GripperEvent& g : source.problem.gripper) {
-          released |= g.arm == arm && g.sample <= boundary &&
-                      g.sample > source.problem.first_transport &&
-                      g.opening > 0.5 * model_.arms()[arm].max_opening;
-        }
-        if (released) continue;
-        const int M = static_cast<int>(source_targets.samples.size());
-        const int j = std::clamp(boundary - source.problem.first_transport, 0, M - 1);
-        grounding::RetargetResult revised;
-        if (before_grasp) {
-          revised.targets = now;
-        } else {
-          revised = grounding::Retarget(source_targets, source_targets.samples[j].s, delta);
-        }
-        LogRecord req("solve_request", state.time);
-        req.Add("invocation", inv.id)
-            .Add("kind", "replan")
-            .Add("source", static_cast<double>(source.plan.id))
-            .Add("boundary", boundary)
-            .Add("delta", VectorXd(delta));
-        for (const auto& [id, rev] : now.consumed) req.Add("consumed:" + id, rev);
-        log_.Write(req);
-        const auto t1 = std::chrono::steady_clock::now();
-        // The real-time replan (few iterations) first; if it does not meet the targets yet, the
-        // same replan run to convergence.
-        wholebody::InvocationPlan replan;
-        try {
-          replan = wholebody::Replan(model_, source, revised.targets, estimator_.scene(), boundary,
-                                     options_.solve);
-          if (replan.summary.status == wholebody::Status::kNotConverged) {
-            wholebody::SolveOptions full = options_.solve;
-            full.replan_iterations = 0;
-            replan = wholebody::Replan(model_, source, revised.targets, estimator_.scene(),
-                                       boundary, full);
-          }
-        } catch (const Error& e) {
-          replan.summary.status = wholebody::Status::kNotConverged;
-          replan.summary.message = e.what();
-        }
-        const double ms = Ms(t1);
-        result.replan_ms.push_back(ms);
-        ++result.replans;
-        log_.Write(LogRecord("solve_result", state.time)
-                       .Add("invocation", inv.id)
-                       .Add("kind", "replan")
-                       .Add("status", wholebody::StatusName(replan.summary.status))
-                       .Add("message", replan.summary.message)
-                       .Add("duration", replan.plan.duration())
-                       .Add("ms", ms));
-        if (replan.summary.status != wholebody::Status::kOk) {
-          ++result.replans_failed;
-          if (++failures >= options_.replan_failures_allowed && !replans_exhausted) {
-            // The budget is spent: the accepted plan runs to its end unrevised.
-            replans_exhausted = true;
-            log_.Write(LogRecord("replan_budget_exhausted", state.time)
-                           .Add("invocation", inv.id)
-                           .Add("failures", failures)
-                           .Add("last", replan.summary.message));
-          }
-          continue;  // keep the last good plan
-        }
-        failures = 0;
-        replan.plan.id = next_plan_id_++;
-        const double switch_time =
-            replan.plan.start_time + replan.plan.t[replan.plan_index[boundary]];
-        if (switch_time < robot_.now()) continue;  // too late: the boundary has passed
-        try {
-          robot_.Send(replan.plan, switch_time);
-        } catch (const Error& e) {
-          log_.Write(LogRecord("send_refused", state.time).Add("reason", e.what()));
-          continue;
-        }
-        log_.Write(LogRecord("promotion", state.time)
-                       .Add("plan", static_cast<double>(replan.plan.id))
-                       .Add("switch_time", switch_time)
-                       .Add("final_target", Vec3(revised.targets.samples.back().position)));
-        pending_targets = revised.targets;
-        pending_reference = reference_xy();
-        pending = std::move(replan);
-      }
-      ++result.invocations_completed;
-      key(state, inv.id + " done");
-      log_.Write(LogRecord("invocation", robot_.now()).Add("completed", inv.id));
+      const std::string failure = RunInvocation(inv, skills, objects, state, result);
+      if (!failure.empty()) return fail(failure);
     }
   }  // rounds
   result.completed = true;

@@ -97,6 +97,13 @@ class Executive {
   ScanOutcome Scan(const std::vector<std::string>& needed, std::string* missing_message);
   std::string WatchdogMessage() const;
   void LogEvents(const robot::RobotState& state);
+  void KeyMoment(const robot::RobotState& state, const std::string& label);
+  // One invocation from the measured `state` to its completion (the plan's end and its last
+  // gripper command settled), replanning on visual updates; the failure cause, or "" when done.
+  std::string RunInvocation(const assembly::Invocation& inv,
+                            const std::vector<assembly::AssetEntry>& skills,
+                            const std::map<std::string, skill::ObjectModel>& objects,
+                            robot::RobotState& state, RunResult& result);
 
   const robot::Model& model_;
   robot::RobotBackend& robot_;
