@@ -1,7 +1,8 @@
 # SAKI build entry points. Every target installs missing Debian packages first (scripts/install-deps.sh).
 #   make demo    build, then run the bundled demo under out/demo/: tracking check, renders, skill
 #                preparation, L1 assembly, target compilation, a whole-body plan and one
-#                closed-loop S4 trial (can into the floor bin) with key frames
+#                closed-loop S4 trial (can into the floor bin) and one S5 trial (pouring), with
+#                key frames and the S4 log's plots
 #   make test    build, then run every test (unit, slow, format) with CTest
 #   make bench   build, then run the benchmarks; prints `BENCH <name> <value> <unit>` lines
 #   make asan    AddressSanitizer + UndefinedBehaviorSanitizer build, unit tests
@@ -47,6 +48,10 @@ demo: build
 	$(SAKI) plan --targets out/demo/l1.targets.json --scene assets/scenes/l1.scene.json \
 	  --invocation 1-can_disposal -o out/demo/l1_can.plan.json --plots out/demo/plan_plots
 	$(SAKI) run --world s4 --seed 0 -o out/demo/s4_seed0 --render out/demo/s4_seed0/keyframes
+	@# S5 pours the balls into the tray but does not yet set the cup down upright: its outcome
+	@# line says so (see docs/execution.md).
+	$(SAKI) run --world s5 --seed 0 -o out/demo/s5_seed0 --render out/demo/s5_seed0/keyframes
+	$(SAKI) log plot out/demo/s4_seed0/run.log.jsonl -o out/demo/s4_seed0/plots
 
 bench: build
 	@bench/run.sh $(BUILD_DIR)

@@ -472,13 +472,19 @@ TaskCheck CheckTask(const TaskLayout& layout, const World& world) {
   if (layout.task == "s5") {
     TaskCheck all;
     all.success = true;
+    int balls = 0, in_tray = 0;
+    std::string outside;
     for (const TaskObject& o : layout.objects) {
       if (o.class_name != "ball") continue;
       const TaskCheck b = Inside(layout, world, o.body, "tray");
       all.success &= b.success;
-      all.detail += b.detail + "; ";
+      ++balls;
+      in_tray += b.success;
+      if (!b.success) outside += b.detail + "; ";
       all.stages.push_back(b.stages[0]);
     }
+    all.detail =
+        std::to_string(in_tray) + " of " + std::to_string(balls) + " balls in the tray; " + outside;
     // The cup upright, on the table, let go.
     const int cup = world.BodyId("cup");
     const core::SE3 X = world.BodyPose(cup);
