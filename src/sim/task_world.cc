@@ -215,14 +215,14 @@ TaskLayout MakeS5(std::uint64_t seed) {
     break;
   }
   L.objects = {table, cup, tray};
-  for (int b = 0; b < 3; ++b) {  // the balls, resting on the cup's bottom and on each other
+  for (int b = 0; b < 3; ++b) {  // the balls, side by side on the cup's bottom
     scene::Geometry g;
     g.shape = scene::Shape::kSphere;
     g.size = Eigen::VectorXd::Constant(1, 0.012);
-    const double a = 2.1 * b;
+    const double a = 2 * kPi * b / 3;  // 14.5 mm from the axis: 1 mm between neighbours
     const Eigen::Vector3d p =
         cup.pose.translation() +
-        Eigen::Vector3d(0.014 * std::cos(a), 0.014 * std::sin(a), -0.045 + 0.013 + 0.025 * b);
+        Eigen::Vector3d(0.0145 * std::cos(a), 0.0145 * std::sin(a), -0.05 + 0.005 + 0.012 + 0.0005);
     TaskObject ball{"ball" + std::to_string(b),     "ball", g,
                     Placed(p.x(), p.y(), p.z(), 0), true,   0.01,
                     Eigen::Vector3d(0.9, 0.2, 0.6)};

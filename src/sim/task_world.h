@@ -59,9 +59,10 @@ std::vector<std::string> TaskNames();
 ///    half facing the robot within 0.3 m of that edge and 0.12 m or more inside the others,
 ///    0.25–0.5 m apart; the robot at the origin facing the table within ±0.5 rad;
 ///  - s5: a 1.2 × 0.7 × 0.75 m table 1.3–1.9 m from the robot (bearing ±0.6 rad, yaw ±0.4 rad);
-///    an open cup (outer radius 0.04 m, 0.1 m high, 5 mm walls and bottom) holding three 12 mm
-///    balls, and an open 0.3 × 0.2 × 0.04 m tray on the table half facing the robot, 0.25–0.45 m
-///    apart, ≥ 0.12 m inside the edges; the robot at the origin facing a random heading;
+///    an open cup (outer radius 0.04 m, 0.1 m high, 5 mm walls and bottom) holding three balls
+///    (radius 12 mm, side by side on the bottom) and an open 0.3 × 0.2 × 0.04 m tray, both on
+///    the table half facing the robot, 0.25–0.45 m apart, ≥ 0.12 m inside the edges; the robot
+///    at the origin facing a random heading;
 ///  - l1_ab: the s4 layout of the same seed plus a 1.0 × 0.6 × 0.75 m second table 1.6–2.4 m
 ///    from the bin (0.9 m clear of it and of the first table, within 3.6 m of the start) with the
 ///    tape and basket placed as in tape_local on its edge facing the bin.

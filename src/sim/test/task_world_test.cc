@@ -53,6 +53,75 @@ TEST(TaskWorldTest, LayoutsAreSeededAndWithinTheirRanges) {
   EXPECT_THROW(MakeLayout("s99", 0), Error);
 }
 
+// Every task's layouts stay within their documented ranges over many seeds.
+TEST(TaskWorldTest, EveryTasksLayoutsAreWithinTheirRanges) {
+  auto on_table = [](const TaskObject& table, const TaskObject& o, double inside) {
+    const Eigen::Vector3d p = table.pose.Inverse() * o.pose.translation();
+    const Eigen::Vector3d half = table.geometry.size / 2;
+    return std::abs(p.x()) <= half.x() - inside + 1e-9 &&
+           std::abs(p.y()) <= half.y() - inside + 1e-9;
+  };
+  for (std::uint64_t seed = 0; seed < 100; ++seed) {
+    const TaskLayout t = MakeLayout("tape_local", seed);
+    const TaskObject& table = t.object("table");
+    const double d = table.pose.translation().head<2>().norm();
+    EXPECT_GE(d, 1.05 - 1e-9) << seed;
+    EXPECT_LE(d, 1.3 + 1e-9) << seed;
+    EXPECT_TRUE(on_table(table, t.object("tape"), 0.12)) << seed;
+    EXPECT_TRUE(on_table(table, t.object("basket"), 0.1)) << seed;
+    const double apart =
+        (t.object("tape").pose.translation() - t.object("basket").pose.translation())
+            .head<2>()
+            .norm();
+    EXPECT_GE(apart, 0.25 - 1e-9) << seed;
+    EXPECT_LE(apart, 0.5 + 1e-9) << seed;
+
+    const TaskLayout s5 = MakeLayout("s5", seed);
+    EXPECT_TRUE(on_table(s5.object("table"), s5.object("cup"), 0.12)) << seed;
+    EXPECT_TRUE(on_table(s5.object("table"), s5.object("tray"), 0.07)) << seed;
+    int balls = 0;
+    for (const TaskObject& o : s5.objects) {
+      if (o.class_name != "ball") continue;
+      ++balls;
+      EXPECT_FALSE(o.observable);
+      const Eigen::Vector3d in_cup = s5.object("cup").pose.Inverse() * o.pose.translation();
+      EXPECT_LT(in_cup.head<2>().norm() + o.geometry.size[0], 0.035) << "ball " << o.body;
+    }
+    EXPECT_EQ(balls, 3);
+
+    const TaskLayout l = MakeLayout("l1_ab", seed);
+    const TaskLayout s4 = MakeLayout("s4", seed);
+    EXPECT_EQ(l.object("can").pose.translation(), s4.object("can").pose.translation());
+    const Eigen::Vector2d table2 = l.object("table2").pose.translation().head<2>();
+    const double to_bin = (table2 - l.object("bin").pose.translation().head<2>()).norm();
+    EXPECT_GE(to_bin, 1.6 - 1e-9) << seed;
+    EXPECT_LE(to_bin, 2.4 + 1e-9) << seed;
+    EXPECT_LE(table2.norm(), 3.6 + 1e-9) << seed;
+    EXPECT_TRUE(on_table(l.object("table2"), l.object("tape"), 0.12)) << seed;
+  }
+}
+
+// The new worlds load, and what the layout placed stays put: the tape ring and the cup on their
+// tables, the balls inside the cup; the checks read the start as not done.
+TEST(TaskWorldTest, TapeAndPouringWorldsRestAsLaidOut) {
+  for (const char* task : {"tape_local", "s5", "l1_ab"}) {
+    const TaskLayout L = MakeLayout(task, 2);
+    const auto dir = Scratch(std::string("rest_") + task);
+    WriteTaskWorld(L, dir);
+    World world = LoadTaskWorld(L, dir);
+    Settle(world, 1.0);
+    for (const TaskObject& o : L.objects) {
+      if (!o.free) continue;
+      const Eigen::Vector3d moved =
+          world.BodyPose(world.BodyId(o.body)).translation() - o.pose.translation();
+      EXPECT_LT(moved.norm(), 0.01) << task << " " << o.body << " moved " << moved.transpose();
+    }
+    const TaskCheck check = CheckTask(L, world);
+    EXPECT_FALSE(check.success) << task << ": " << check.detail;
+    EXPECT_FALSE(check.stages.empty()) << task;
+  }
+}
+
 TEST(TaskWorldTest, ObjectsRestAndTheCheckReadsPhysics) {
   const TaskLayout L = MakeLayout("s4", 1);
   const auto dir = Scratch("check");
