@@ -163,7 +163,7 @@ TaskLayout MakeTapeLocal(std::uint64_t seed) {
   TaskLayout L;
   L.task = "tape_local";
   L.seed = seed;
-  const double distance = rng.Uniform(1.05, 1.3), bearing = rng.Uniform(-0.3, 0.3);
+  const double distance = rng.Uniform(1.4, 1.65), bearing = rng.Uniform(-0.3, 0.3);
   const double table_yaw = bearing + rng.Uniform(-0.3, 0.3);
   TaskObject table{
       "table",

@@ -53,7 +53,7 @@ std::vector<std::string> TaskNames();
 ///    0.3 × 0.3 × 0.4 m open floor bin 1.2–2.2 m from the table centre, at a bearing that keeps
 ///    it 0.4 m or more clear of the table and 0.9 m or more from the robot; the robot at the
 ///    origin facing a random heading in [−π, π) (it may have to turn to see the objects);
-///  - tape_local: a 1.2 × 0.7 × 0.75 m table whose centre is 1.05–1.3 m ahead of the robot
+///  - tape_local: a 1.2 × 0.7 × 0.75 m table whose centre is 1.4–1.65 m ahead of the robot
 ///    (bearing within ±0.3 rad, yaw within ±0.3 rad); a roll of tape (outer radius 0.05 m, inner
 ///    0.035 m, 0.05 m high) and an open 0.3 × 0.22 × 0.12 m basket on the table, both in the
 ///    half facing the robot within 0.3 m of that edge and 0.12 m or more inside the others,

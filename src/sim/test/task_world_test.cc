@@ -2,6 +2,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -65,8 +66,8 @@ TEST(TaskWorldTest, EveryTasksLayoutsAreWithinTheirRanges) {
     const TaskLayout t = MakeLayout("tape_local", seed);
     const TaskObject& table = t.object("table");
     const double d = table.pose.translation().head<2>().norm();
-    EXPECT_GE(d, 1.05 - 1e-9) << seed;
-    EXPECT_LE(d, 1.3 + 1e-9) << seed;
+    EXPECT_GE(d, 1.4 - 1e-9) << seed;
+    EXPECT_LE(d, 1.65 + 1e-9) << seed;
     EXPECT_TRUE(on_table(table, t.object("tape"), 0.12)) << seed;
     EXPECT_TRUE(on_table(table, t.object("basket"), 0.1)) << seed;
     const double apart =
@@ -119,6 +120,41 @@ TEST(TaskWorldTest, TapeAndPouringWorldsRestAsLaidOut) {
     const TaskCheck check = CheckTask(L, world);
     EXPECT_FALSE(check.success) << task << ": " << check.detail;
     EXPECT_FALSE(check.stages.empty()) << task;
+  }
+}
+
+// The robot starts clear of everything: in its home posture, a base turn in place (the scan)
+// must not sweep an arm through a table or a container. Checked as: no contact between a robot
+// geom and a task object within a 5 cm margin, at every scan heading, over 30 seeds per task.
+TEST(TaskWorldTest, TheRobotStartsClearOfEveryObject) {
+  for (const std::string& task : TaskNames()) {
+    for (std::uint64_t seed = 0; seed < 30; ++seed) {
+      const TaskLayout L = MakeLayout(task, seed);
+      const auto dir = Scratch("clear_" + task);
+      WriteTaskWorld(L, dir);
+      World world = LoadTaskWorld(L, dir);
+      mjModel* m = const_cast<mjModel*>(world.model());  // test only: widen the contact margin
+      for (int g = 0; g < m->ngeom; ++g) m->geom_margin[g] = 0.025;  // pairs: 5 cm
+      std::vector<int> objects;
+      for (const TaskObject& o : L.objects) objects.push_back(world.BodyId(o.body));
+      auto is_object = [&](int body) {
+        return std::find(objects.begin(), objects.end(), m->body_rootid[body]) != objects.end();
+      };
+      for (int h = 0; h < 8; ++h) {
+        Eigen::VectorXd z = world.Configuration();
+        z[2] = L.robot_start.z() + h * 0.8;
+        world.SetConfiguration(z);
+        const mjData* d = world.data();
+        for (int c = 0; c < d->ncon; ++c) {
+          const int b1 = m->geom_bodyid[d->contact[c].geom1];
+          const int b2 = m->geom_bodyid[d->contact[c].geom2];
+          if (b1 == 0 || b2 == 0 || is_object(b1) == is_object(b2)) continue;  // robot–object only
+          ADD_FAILURE() << task << " seed " << seed << " heading " << h << ": "
+                        << mj_id2name(m, mjOBJ_BODY, is_object(b1) ? b2 : b1) << " within 5 cm of "
+                        << mj_id2name(m, mjOBJ_BODY, is_object(b1) ? b1 : b2);
+        }
+      }
+    }
   }
 }
 
