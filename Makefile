@@ -48,8 +48,8 @@ demo: build
 	$(SAKI) plan --targets out/demo/l1.targets.json --scene assets/scenes/l1.scene.json \
 	  --invocation 1-can_disposal -o out/demo/l1_can.plan.json --plots out/demo/plan_plots
 	$(SAKI) run --world s4 --seed 0 -o out/demo/s4_seed0 --render out/demo/s4_seed0/keyframes
-	@# S5 pours the balls into the tray but does not yet set the cup down upright: its outcome
-	@# line says so (see docs/execution.md).
+	@# S5 does not succeed yet (balls left in the cup, the cup set down against the tray): its
+	@# outcome line says what the check measured (see docs/execution.md).
 	$(SAKI) run --world s5 --seed 0 -o out/demo/s5_seed0 --render out/demo/s5_seed0/keyframes
 	$(SAKI) log plot out/demo/s4_seed0/run.log.jsonl -o out/demo/s4_seed0/plots
 

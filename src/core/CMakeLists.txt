@@ -1,5 +1,5 @@
 saki_add_module(core
-  SOURCES assets.cc error.cc interpolation.cc so3.cc se3.cc se2.cc json.cc json_codec.cc
+  SOURCES assets.cc error.cc format.cc interpolation.cc so3.cc se3.cc se2.cc json.cc json_codec.cc
           subprocess.cc svg.cc
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS nlohmann_json::nlohmann_json)

@@ -8,6 +8,7 @@
 #include "assembly/assembly.h"
 #include "core/assets.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "execution/run_log.h"
 #include "sim/image.h"
 #include "sim/renderer.h"
@@ -52,11 +53,10 @@ TrialResult RunTrial(const TrialOptions& o) {
         }
       }
     }
-    char name[64];
-    std::snprintf(name, sizeof(name), "%02zu.png", frames.size());
+    const std::string name = core::Format("%02zu.png", frames.size());
     sim::WritePng(o.render / name, pair);
     if (o.print_key_frames) {
-      std::printf("key frame %s: %s at %.2f s\n", name, label.c_str(), backend.now());
+      std::printf("key frame %s: %s at %.2f s\n", name.c_str(), label.c_str(), backend.now());
     }
     frames.push_back(std::move(pair));
   };

@@ -1,4 +1,5 @@
 #include "execution/estimator.h"
+#include "core/format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,6 +9,8 @@
 #include "core/error.h"
 
 namespace saki::execution {
+
+using core::Format;
 namespace {
 
 double Yaw(const core::SE3& X) {
@@ -16,12 +19,6 @@ double Yaw(const core::SE3& X) {
 }
 
 double Wrap(double a) { return std::remainder(a, 2 * std::numbers::pi); }
-
-std::string Format(const char* fmt, double v) {
-  char buf[96];
-  std::snprintf(buf, sizeof(buf), fmt, v);
-  return buf;
-}
 
 }  // namespace
 

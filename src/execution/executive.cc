@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "grounding/compile.h"
 
 namespace saki::execution {
@@ -279,10 +280,8 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
         // A closed gripper that holds nothing has missed (or dropped) the object.
         if (!object.empty() && estimator_.attached(object) && e.value < options_.empty_grip) {
           robot_.Stop();
-          char what[160];
-          std::snprintf(what, sizeof(what), "drop: the gripper closed to %.1f mm: it holds no %s",
-                        1e3 * e.value, object.c_str());
-          return what;
+          return core::Format("drop: the gripper closed to %.1f mm: it holds no %s", 1e3 * e.value,
+                              object.c_str());
         }
       } else if (e.kind == Kind::kStopped) {
         return "the robot stopped";
@@ -297,15 +296,13 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
       // Where the robot is furthest from the plan's end (what keeps it from settling).
       Eigen::Index worst = 0;
       (source.plan.z.back() - state.z).cwiseAbs().maxCoeff(&worst);
-      char what[256];
-      std::snprintf(what, sizeof(what),
-                    "timeout: %s (plan %llu at progress %.2f, %s, gripper %s; %s is %.4f from "
-                    "the plan's end)",
-                    inv.id.c_str(), static_cast<unsigned long long>(source.plan.id), state.progress,
-                    completed ? "completed" : "not completed", settled ? "settled" : "moving",
-                    model_.config_names()[worst].c_str(),
-                    std::abs(source.plan.z.back()[worst] - state.z[worst]));
-      return what;
+      return core::Format(
+          "timeout: %s (plan %llu at progress %.2f, %s, gripper %s; %s is %.4f from the plan's "
+          "end)",
+          inv.id.c_str(), static_cast<unsigned long long>(source.plan.id), state.progress,
+          completed ? "completed" : "not completed", settled ? "settled" : "moving",
+          model_.config_names()[worst].c_str(),
+          std::abs(source.plan.z.back()[worst] - state.z[worst]));
     }
     // A held object follows the gripper.
     if (!object.empty() && estimator_.attached(object)) {

@@ -53,6 +53,18 @@ double DistanceToFootprint(const core::SE3& X, const Eigen::Vector2d& half,
   return outside.norm();
 }
 
+// A 0.75 m high table of length × width at `distance` from the origin in the direction
+// `bearing`, turned by `yaw`.
+TaskObject Table(double length, double width, double distance, double bearing, double yaw) {
+  return TaskObject{"table",
+                    "table",
+                    Box(length, width, 0.75),
+                    Placed(distance * std::cos(bearing), distance * std::sin(bearing), 0.375, yaw),
+                    false,
+                    0.0,
+                    Eigen::Vector3d(0.45, 0.32, 0.2)};
+}
+
 TaskLayout MakeS4(std::uint64_t seed) {
   Sampler rng(seed);
   TaskLayout L;
@@ -60,14 +72,7 @@ TaskLayout MakeS4(std::uint64_t seed) {
   L.seed = seed;
   const double table_distance = rng.Uniform(1.3, 2.0), table_bearing = rng.Uniform(-0.7, 0.7);
   const double table_yaw = rng.Uniform(-0.4, 0.4);
-  TaskObject table{"table",
-                   "table",
-                   Box(0.8, 0.6, 0.75),
-                   Placed(table_distance * std::cos(table_bearing),
-                          table_distance * std::sin(table_bearing), 0.375, table_yaw),
-                   false,
-                   0.0,
-                   Eigen::Vector3d(0.45, 0.32, 0.2)};
+  const TaskObject table = Table(0.8, 0.6, table_distance, table_bearing, table_yaw);
   // The can on the table half that faces the robot, 0.12 m or more inside the edges.
   const Eigen::Vector3d to_robot_local =
       table.pose.rotation().Inverse() * (-table.pose.translation());
@@ -165,14 +170,7 @@ TaskLayout MakeTapeLocal(std::uint64_t seed) {
   L.seed = seed;
   const double distance = rng.Uniform(1.4, 1.65), bearing = rng.Uniform(-0.3, 0.3);
   const double table_yaw = bearing + rng.Uniform(-0.3, 0.3);
-  TaskObject table{
-      "table",
-      "table",
-      Box(1.2, 0.7, 0.75),
-      Placed(distance * std::cos(bearing), distance * std::sin(bearing), 0.375, table_yaw),
-      false,
-      0.0,
-      Eigen::Vector3d(0.45, 0.32, 0.2)};
+  const TaskObject table = Table(1.2, 0.7, distance, bearing, table_yaw);
   TaskObject tape, basket;
   TapeAndBasketOn(table, Eigen::Vector2d::Zero(), rng, &tape, &basket);
   L.objects = {table, tape, basket};
@@ -186,14 +184,8 @@ TaskLayout MakeS5(std::uint64_t seed) {
   L.task = "s5";
   L.seed = seed;
   const double distance = rng.Uniform(1.3, 1.9), bearing = rng.Uniform(-0.6, 0.6);
-  TaskObject table{"table",
-                   "table",
-                   Box(1.2, 0.7, 0.75),
-                   Placed(distance * std::cos(bearing), distance * std::sin(bearing), 0.375,
-                          bearing + rng.Uniform(-0.4, 0.4)),
-                   false,
-                   0.0,
-                   Eigen::Vector3d(0.45, 0.32, 0.2)};
+  const double table_yaw = bearing + rng.Uniform(-0.4, 0.4);
+  const TaskObject table = Table(1.2, 0.7, distance, bearing, table_yaw);
   const Eigen::Vector3d to_robot = table.pose.rotation().Inverse() * (-table.pose.translation());
   TaskObject cup{
       "cup", "cup", Cylinder(0.04, 0.1), {}, true, 0.15, Eigen::Vector3d(0.95, 0.95, 0.9)};

@@ -1,4 +1,5 @@
 #include "skill/checks.h"
+#include "core/format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,13 +8,9 @@
 #include "core/error.h"
 
 namespace saki::skill {
-namespace {
 
-std::string Format(const char* fmt, double a, double b) {
-  char buf[160];
-  std::snprintf(buf, sizeof(buf), fmt, a, b);
-  return buf;
-}
+using core::Format;
+namespace {
 
 double Angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));

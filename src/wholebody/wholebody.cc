@@ -1,4 +1,5 @@
 #include "wholebody/wholebody.h"
+#include "core/format.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -13,6 +14,8 @@
 #include "wholebody/retime.h"
 
 namespace saki::wholebody {
+
+using core::Format;
 
 using Eigen::Vector3d;
 using Eigen::VectorXd;
@@ -35,12 +38,6 @@ namespace {
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
-}
-
-std::string Format(const char* fmt, double a, double b = 0, double c = 0) {
-  char buffer[160];
-  std::snprintf(buffer, sizeof buffer, fmt, a, b, c);
-  return buffer;
 }
 
 // Fills status and message from the measured errors and the solver's report.
