@@ -27,6 +27,16 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(mujoco REQUIRED)
 find_package(PNG REQUIRED)
+# OpenCV for perception only. Debian ships OpenCVConfig.cmake in the libopencv-dev metapackage,
+# which pulls in every OpenCV module; the four per-module -dev packages we install have the
+# headers and libraries, so find those directly.
+find_path(SAKI_OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+foreach(module core imgproc imgcodecs calib3d)
+  find_library(SAKI_OPENCV_${module} opencv_${module} REQUIRED)
+  add_library(saki_opencv_${module} INTERFACE)
+  target_link_libraries(saki_opencv_${module} INTERFACE ${SAKI_OPENCV_${module}})
+  target_include_directories(saki_opencv_${module} SYSTEM INTERFACE ${SAKI_OPENCV_INCLUDE_DIR})
+endforeach()
 find_package(GTest REQUIRED)
 find_library(SAKI_EGL_LIBRARY NAMES EGL REQUIRED)
 if(SAKI_BUILD_BENCH)

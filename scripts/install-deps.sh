@@ -16,6 +16,8 @@ PACKAGES=(
   libegl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri
   # tests and benchmarks (Ceres: the whole-body solver's benchmark peer)
   libgtest-dev libgmock-dev libbenchmark-dev libceres-dev
+  # perception: stereo matching, calibration, image files (the OpenCV modules it uses, not all)
+  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-calib3d-dev
 )
 
 missing=()

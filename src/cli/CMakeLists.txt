@@ -1,5 +1,5 @@
 add_executable(saki main.cc robot_commands.cc render_command.cc sim_command.cc skill_commands.cc
-                    plan_commands.cc format_commands.cc run_command.cc)
+                    plan_commands.cc format_commands.cc run_command.cc perception_commands.cc)
 target_include_directories(saki PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(saki PRIVATE ${SAKI_WARNINGS})
 target_link_libraries(saki PRIVATE saki::eval saki::execution saki::wholebody saki::grounding saki::assembly saki::scene saki::sim saki::robot

@@ -17,5 +17,6 @@ void AddFormatCommands(CLI::App& app);
 void AddRunCommand(CLI::App& app);
 void AddEvalCommand(CLI::App& app);
 void AddLogCommand(CLI::App& app);
+void AddPerceptionCommands(CLI::App& app);
 
 }  // namespace saki::cli

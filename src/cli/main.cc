@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   saki::cli::AddRunCommand(app);
   saki::cli::AddEvalCommand(app);
   saki::cli::AddLogCommand(app);
+  saki::cli::AddPerceptionCommands(app);
   std::string known;
   bool is_command = false;
   for (const CLI::App* sub : app.get_subcommands({})) {

@@ -1,6 +1,9 @@
+# OpenCV stays private: no perception header includes it, so skill and the planners that read an
+# ObjectTrack never compile against it.
 saki_add_module(perception
-  SOURCES track.cc
-  PUBLIC_DEPS saki::core)
+  SOURCES demonstration.cc recover.cc stereo.cc track.cc
+  PUBLIC_DEPS saki::core
+  PRIVATE_DEPS saki_opencv_core saki_opencv_imgproc saki_opencv_imgcodecs saki_opencv_calib3d)
 
 saki_add_module_test(perception
   SOURCES test/track_test.cc

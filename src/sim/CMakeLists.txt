@@ -1,8 +1,8 @@
 saki_add_module(sim
-  SOURCES image.cc mujoco_backend.cc renderer.cc scripted_motion.cc simulated_camera.cc task_world.cc
-    world.cc
+  SOURCES demo_recording.cc image.cc mjcf.cc mujoco_backend.cc renderer.cc scripted_motion.cc
+    simulated_camera.cc task_world.cc world.cc
   PUBLIC_DEPS saki::robot saki::scene
-  PRIVATE_DEPS mujoco::mujoco PNG::PNG ${SAKI_EGL_LIBRARY})
+  PRIVATE_DEPS saki::skill saki::perception mujoco::mujoco PNG::PNG ${SAKI_EGL_LIBRARY})
 
 saki_add_module_test(sim
   SOURCES test/world_test.cc test/backend_test.cc test/renderer_test.cc test/grasp_test.cc

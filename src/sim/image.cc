@@ -46,6 +46,7 @@ void WriteRows(const std::filesystem::path& file, int width, int height, int col
     throw Error(file.string() + ": PNG write failed: " + error);
   }
   png_init_io(png, f.get());
+  png_set_compression_level(png, 1);  // fast: recordings write thousands of noisy frames
   png_set_IHDR(png, info, width, height, bit_depth, color_type, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
@@ -72,6 +73,13 @@ void WritePng(const std::filesystem::path& file, const RgbImage& image) {
       file.string() + ": WritePng needs a 3-channel image");
   WriteRows(file, image.width, image.height, PNG_COLOR_TYPE_RGB, 8, image.data,
             std::size_t(image.width) * 3);
+}
+
+void WriteMaskPng(const std::filesystem::path& file, const Image<std::uint8_t>& mask) {
+  SAKI_THROW_UNLESS(mask.channels == 1 && mask.data.size() == std::size_t(mask.width) * mask.height,
+                    file.string() + ": WriteMaskPng needs a 1-channel image");
+  WriteRows(file, mask.width, mask.height, PNG_COLOR_TYPE_GRAY, 8, mask.data,
+            std::size_t(mask.width));
 }
 
 void WriteDepthPng(const std::filesystem::path& file, const DepthImage& depth) {

@@ -28,6 +28,8 @@ using SegmentationImage = Image<std::int32_t>;  ///< object id per pixel (see Re
 
 /// Writes an 8-bit RGB PNG. Throws saki::Error naming the file on failure.
 void WritePng(const std::filesystem::path& file, const RgbImage& image);
+/// Writes an 8-bit grey PNG (masks: 0 background, 255 object).
+void WriteMaskPng(const std::filesystem::path& file, const Image<std::uint8_t>& mask);
 /// Writes a 16-bit grey PNG of depth in millimetres (0 = no surface; clamped to 65535 mm).
 void WriteDepthPng(const std::filesystem::path& file, const DepthImage& depth);
 /// Writes a 16-bit grey PNG of segmentation ids (ids must lie in [0, 65535]).

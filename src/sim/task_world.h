@@ -32,6 +32,8 @@ struct TaskObject {
   double ring_inner_radius = 0;
   bool bottom = false;     ///< a ring with a bottom: an open-topped cup
   bool observable = true;  ///< false: the camera does not report it (the balls in a cup)
+  bool mocap = false;      ///< moved kinematically (recordings), not by physics
+  bool speckled = false;   ///< random speckles over the checker (texture for stereo matching)
 };
 
 /// A seeded task layout: where everything starts.

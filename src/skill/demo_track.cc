@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <memory>
 #include <numbers>
 #include <random>
 
@@ -404,16 +405,50 @@ std::vector<std::string> DemoTasks() {
   return {"can_disposal", "tape_placement", "wiping", "pouring"};
 }
 
-Demo GenerateDemo(const std::string& task, std::uint64_t seed) {
+// A generated demonstration before sampling: the layout, the hand's tremor and the generator's
+// random state (which the noisy track goes on drawing from).
+struct Generated {
+  std::shared_ptr<const Layout> layout;
+  std::shared_ptr<const Tremor> tremor;
+  Rng rng{0};
+  double held_until = 0, end = 0;
+  Vector3d p_release = Vector3d::Zero();
+
+  // The true pose at `t`: the script, the tremor while held, the fall after the release.
+  void TruePose(double t, Vector3d* p, Matrix3d* R) const {
+    const Layout& L = *layout;
+    const Script& s = L.script;
+    if (L.truth.release && t > *L.truth.release) {
+      *p = L.after_release(t - *L.truth.release, p_release);
+      *R = s.Rotation(*L.truth.release);
+      return;
+    }
+    *p = s.Position(t);
+    *R = s.Rotation(t);
+    // Tremor ramps in over 0.15 s once the object moves and stops with the hand.
+    const double envelope =
+        std::clamp((t - L.truth.attach) / 0.15, 0.0, 1.0) * (t <= held_until ? 1.0 : 0.0);
+    Vector3d shake = tremor->At(t) * envelope;
+    if (L.contact_normal && t >= L.contact_window.first && t <= L.contact_window.second) {
+      shake -= L.contact_normal->dot(shake) * *L.contact_normal;  // pressed on the board
+    }
+    *p += shake;
+  }
+};
+
+Generated Generate(const std::string& task, std::uint64_t seed) {
   TaskClearance(task);  // validates the name
-  Rng rng(seed * 7919 + std::hash<std::string>{}(task) % 100003);
-  Layout L = task == "can_disposal"     ? ContainerTask(rng, true)
-             : task == "tape_placement" ? ContainerTask(rng, false)
-             : task == "wiping"         ? Wiping(rng)
-                                        : Pouring(rng);
+  Generated g;
+  g.rng = Rng(seed * 7919 + std::hash<std::string>{}(task) % 100003);
+  Rng& rng = g.rng;
+  auto layout = std::make_shared<Layout>(task == "can_disposal"     ? ContainerTask(rng, true)
+                                         : task == "tape_placement" ? ContainerTask(rng, false)
+                                         : task == "wiping"         ? Wiping(rng)
+                                                                    : Pouring(rng));
+  Layout& L = *layout;
   const Script& s = L.script;
-  const double held_until = L.truth.release ? *L.truth.release : s.End() + 0.6;
-  const double end = L.truth.release ? *L.truth.release + L.track_end_after_release : s.End() + 0.6;
+  g.held_until = L.truth.release ? *L.truth.release : s.End() + 0.6;
+  g.end = L.truth.release ? *L.truth.release + L.track_end_after_release : s.End() + 0.6;
   // One occluded stretch of 0.3–0.8 s inside the transfer, 0.15 s clear of its ends where the
   // transfer is long enough, and centred in it where it is not.
   const double lo = L.truth.lift_end + 0.15, hi = L.truth.interaction_start - 0.15;
@@ -422,7 +457,17 @@ Demo GenerateDemo(const std::string& task, std::uint64_t seed) {
                            ? rng.U(lo, hi - length)
                            : 0.5 * (L.truth.lift_end + L.truth.interaction_start) - 0.5 * length;
   L.truth.occluded.push_back({start, start + length});
-  const Tremor tremor(rng);
+  g.tremor = std::make_shared<Tremor>(rng);
+  g.p_release = s.Position(g.held_until);
+  g.layout = std::move(layout);
+  return g;
+}
+
+Demo GenerateDemo(const std::string& task, std::uint64_t seed) {
+  Generated g = Generate(task, seed);
+  Rng& rng = g.rng;
+  const Layout& L = *g.layout;
+  const double end = g.end;
   ObjectTrack track;
   track.format = perception::kTrackFormat;
   track.object_id = L.object_id;
@@ -430,28 +475,13 @@ Demo GenerateDemo(const std::string& task, std::uint64_t seed) {
   track.object_axis = Vector3d::UnitZ();
   track.source = "saki demo-track --task " + task + " --seed " + std::to_string(seed);
   track.entities = L.entities;
-  const Vector3d p_release = s.Position(held_until);
   for (int k = 0; k / kRate <= end + 1e-9; ++k) {
     const double t = k / kRate;
     TrackFrame f;
     f.t = t;
     Vector3d p;
     Matrix3d R;
-    if (L.truth.release && t > *L.truth.release) {
-      p = L.after_release(t - *L.truth.release, p_release);
-      R = s.Rotation(*L.truth.release);
-    } else {
-      p = s.Position(t);
-      R = s.Rotation(t);
-      // Tremor ramps in over 0.15 s once the object moves and stops with the hand.
-      const double envelope =
-          std::clamp((t - L.truth.attach) / 0.15, 0.0, 1.0) * (t <= held_until ? 1.0 : 0.0);
-      Vector3d shake = tremor.At(t) * envelope;
-      if (L.contact_normal && t >= L.contact_window.first && t <= L.contact_window.second) {
-        shake -= L.contact_normal->dot(shake) * *L.contact_normal;  // pressed on the board
-      }
-      p += shake;
-    }
+    g.TruePose(t, &p, &R);
     const bool occluded = std::any_of(L.truth.occluded.begin(), L.truth.occluded.end(),
                                       [&](const auto& o) { return t >= o.first && t <= o.second; });
     if (occluded) {
@@ -487,6 +517,28 @@ Demo GenerateDemo(const std::string& task, std::uint64_t seed) {
     k = b;
   }
   return {std::move(track), L.truth};
+}
+
+DemoMotion GenerateDemoMotion(const std::string& task, std::uint64_t seed) {
+  auto g = std::make_shared<const Generated>(Generate(task, seed));
+  const Layout& L = *g->layout;
+  DemoMotion m;
+  m.task = task;
+  m.object_id = L.object_id;
+  m.object_class = L.object_class;
+  m.rotation = L.rotation;
+  m.entities = L.entities;
+  m.truth = L.truth;
+  m.truth.occluded.clear();  // a recording's occlusions come from rendering, not from a script
+  m.end = g->end;
+  m.held_until = g->held_until;
+  m.pose = [g](double t) {
+    Vector3d p;
+    Matrix3d R;
+    g->TruePose(t, &p, &R);
+    return core::SE3(core::SO3::FromMatrix(R), p);
+  };
+  return m;
 }
 
 }  // namespace saki::skill

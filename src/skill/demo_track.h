@@ -1,10 +1,12 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "core/se3.h"
 #include "perception/track.h"
 
 namespace saki::skill {
@@ -49,6 +51,20 @@ std::vector<std::string> DemoTasks();
 /// and flagged inferred) — sampled at 30 Hz, as perception would report it, with the task's static
 /// entities. Never from the robot. Throws saki::Error for an unknown task.
 Demo GenerateDemo(const std::string& task, std::uint64_t seed);
+
+/// The true motion of a scripted demonstration — the same script, hand tremor and fall as
+/// GenerateDemo(task, seed), without measurement noise or scripted occlusion — for recordings
+/// that render it (`saki record-demo`) and their ground truth.
+struct DemoMotion {
+  std::string task, object_id, object_class;
+  perception::RotationObserved rotation = perception::RotationObserved::kAxis;
+  std::vector<perception::TrackEntity> entities;
+  DemoTruth truth;        ///< `occluded` is empty: a recording's occlusions come from rendering
+  double end = 0;         ///< [s] the last sample time of GenerateDemo's track
+  double held_until = 0;  ///< [s] the hand holds the object up to here
+  std::function<core::SE3(double t)> pose;  ///< X_WO(t) in the world frame
+};
+DemoMotion GenerateDemoMotion(const std::string& task, std::uint64_t seed);
 
 /// The lift clearance [m] preparation assumes for a task (also used by the generator's truth);
 /// throws for an unknown task. TaskClearanceOr returns `fallback` instead.

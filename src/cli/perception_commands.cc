@@ -1,0 +1,255 @@
+// Perception commands: record a synthetic stereo demonstration, recover an object track from a
+// demonstration folder, compute one pair's disparity.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "cli/commands.h"
+#include "core/assets.h"
+#include "core/error.h"
+#include "core/svg.h"
+#include "perception/demonstration.h"
+#include "perception/recover.h"
+#include "perception/stereo.h"
+#include "perception/track.h"
+#include "sim/demo_recording.h"
+#include "skill/demo_track.h"
+#include "skill/object_model.h"
+
+namespace saki::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+void AddRecordDemo(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand(
+      "record-demo",
+      "Render a synthetic human demonstration (hand proxy, stereo pair, masks) into a "
+      "demonstration folder, with its ground-truth track beside it");
+  struct Options {
+    std::string task, out;
+    std::uint64_t seed = 0;
+    sim::RecordOptions record;
+    bool still = false;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("--task", o->task, "Task")->required()->check(CLI::IsMember(skill::DemoTasks()));
+  cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
+  cmd->add_option("-o,--output", o->out, "Demonstration folder to write")->required();
+  cmd->add_option("--width", o->record.width, "Image width [px]")->capture_default_str();
+  cmd->add_option("--height", o->record.height, "Image height [px]")->capture_default_str();
+  cmd->add_option("--rate", o->record.rate, "Frame rate [Hz]")->capture_default_str();
+  cmd->add_option("--baseline", o->record.baseline, "Stereo baseline [m]")->capture_default_str();
+  cmd->add_option("--mask-drop-rate", o->record.mask_drop_rate,
+                  "Fraction of frames without a mask file")
+      ->capture_default_str();
+  cmd->add_flag("--still-camera", o->still, "Keep the camera still (default: it sways a few cm)");
+  cmd->callback([o] {
+    o->record.moving_camera = !o->still;
+    const sim::RecordSummary s = sim::RecordDemo(o->task, o->seed, o->out, o->record);
+    std::string ids;
+    for (const std::string& id : s.mask_ids) ids += (ids.empty() ? "" : ", ") + id;
+    std::printf(
+        "wrote %s: %d frames %dx%d at %g Hz, masks of %s (%d dropped), ground truth in "
+        "ground_truth.track.json (%.1f s)\n",
+        o->out.c_str(), s.frames, o->record.width, o->record.height, o->record.rate, ids.c_str(),
+        s.dropped_masks, s.seconds);
+  });
+}
+
+perception::ObjectShape ShapeOfClass(const std::string& cls, const std::string& objects_dir) {
+  const fs::path file =
+      fs::path(objects_dir.empty() ? core::AssetPath("objects").string() : objects_dir) /
+      (cls + ".object.json");
+  SAKI_THROW_UNLESS(fs::exists(file), "no object model for class \"" + cls + "\" (" +
+                                          file.string() + " is missing; --objects DIR or --class)");
+  const skill::ObjectModel model = skill::LoadObjectModel(file);
+  perception::ObjectShape shape;
+  if (model.shape == skill::ShapeKind::kCylinder) {
+    shape.kind = perception::ObjectShape::Kind::kCylinder;
+    shape.size = Eigen::Vector3d(model.size[0], model.size[1], 0);
+  } else if (model.shape == skill::ShapeKind::kBox) {
+    shape.kind = perception::ObjectShape::Kind::kBox;
+    shape.size = model.size.head<3>();
+  } else {
+    throw Error(file.string() +
+                ": recovery fits cylinders and boxes; this model's shape is "
+                "neither");
+  }
+  return shape;
+}
+
+void WriteRecoveryPlots(const fs::path& dir, const perception::Recovery& r,
+                        const perception::ObjectTrack* truth) {
+  fs::create_directories(dir);
+  const char* axes[] = {"x", "y", "z"};
+  const char* colours[] = {"#1f77b4", "#2ca02c", "#d62728"};
+  std::vector<core::PlotPanel> panels;
+  for (int a = 0; a < 3; ++a) {
+    core::PlotPanel p;
+    p.title = std::string("object position ") + axes[a];
+    p.x_label = "t [s]";
+    p.y_label = "[m]";
+    core::PlotSeries measured, inferred, gt;
+    measured.label = "recovered (measured)";
+    measured.points = true;
+    measured.color = colours[a];
+    inferred.label = "bridged (inferred)";
+    inferred.points = true;
+    inferred.color = "#ff7f0e";
+    for (const perception::TrackFrame& f : r.track.frames) {
+      auto& s = f.measured ? measured : inferred;
+      s.x.push_back(f.t);
+      s.y.push_back(f.position[a]);
+    }
+    if (truth) {
+      gt.label = "ground truth";
+      gt.color = "#555555";
+      gt.dashed = true;
+      for (const perception::TrackFrame& f : truth->frames) {
+        gt.x.push_back(f.t);
+        gt.y.push_back(f.position[a]);
+      }
+      p.series.push_back(gt);
+    }
+    p.series.push_back(measured);
+    if (!inferred.x.empty()) p.series.push_back(inferred);
+    if (r.transport) {
+      p.markers = {r.transport->first, r.transport->second};
+      p.marker_labels = {"transport", "release"};
+    }
+    panels.push_back(p);
+  }
+  core::PlotPanel pts;
+  pts.title = "points per frame (after hand and outlier removal)";
+  pts.x_label = "t [s]";
+  pts.y_label = "points";
+  core::PlotSeries n;
+  n.points = true;
+  for (const perception::FrameReport& f : r.frames) {
+    n.x.push_back(f.t);
+    n.y.push_back(f.points);
+  }
+  pts.series.push_back(n);
+  panels.push_back(pts);
+  core::WriteSvg(dir / "recovery.svg", panels);
+  std::printf("wrote %s\n", (dir / "recovery.svg").c_str());
+  std::FILE* csv = std::fopen((dir / "frames.csv").c_str(), "w");
+  SAKI_THROW_UNLESS(csv, (dir / "frames.csv").string() + ": cannot write");
+  std::fprintf(csv, "frame,t,mask_pixels,points,fit_rms_mm,measured,why_not\n");
+  for (const perception::FrameReport& f : r.frames) {
+    std::fprintf(csv, "%d,%.4f,%d,%d,%.2f,%d,\"%s\"\n", f.frame, f.t, f.mask_pixels, f.points,
+                 1e3 * f.fit_rms, f.measured ? 1 : 0, f.why_not.c_str());
+  }
+  std::fclose(csv);
+  std::printf("wrote %s\n", (dir / "frames.csv").c_str());
+}
+
+void AddRecover(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand(
+      "recover",
+      "Recover an object's track from a stereo demonstration folder (docs/perception.md)");
+  struct Options {
+    std::string dir, object, out, plots, cls, objects, truth;
+    std::vector<std::string> entities;
+    perception::StereoOptions stereo;
+    bool built_in = false;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("DIR", o->dir, "Demonstration folder")->required();
+  cmd->add_option("--object", o->object, "Object id (its masks are masks/<id>/)")->required();
+  cmd->add_option("-o,--output", o->out, "Track file to write (*.track.json)")->required();
+  cmd->add_option("--plots", o->plots, "Folder for recovery plots (SVG)");
+  cmd->add_option("--class", o->cls, "Object class (default: the id without _<n>)");
+  cmd->add_option("--objects", o->objects, "Folder of object models (default: the bundled ones)");
+  cmd->add_option("--entities", o->entities,
+                  "Entity ids to register (default: every other masks/ folder)");
+  cmd->add_option("--truth", o->truth, "A ground-truth track to compare against (prints errors)");
+  cmd->add_option("--num-disparities", o->stereo.num_disparities, "Stereo search range [px]")
+      ->capture_default_str();
+  cmd->add_option("--block-size", o->stereo.block_size, "Stereo block size [px]")
+      ->capture_default_str();
+  cmd->add_flag("--built-in-stereo", o->built_in,
+                "Use the built-in stereo even when the folder has disparity/");
+  cmd->callback([o] {
+    const perception::Demonstration demo = perception::OpenDemonstration(o->dir);
+    perception::RecoverOptions options;
+    options.object_id = o->object;
+    options.object_class = o->cls.empty() ? perception::ClassOfId(o->object) : o->cls;
+    options.shape = ShapeOfClass(options.object_class, o->objects);
+    options.stereo = o->stereo;
+    options.entity_ids = o->entities;
+    options.use_imported_disparity = !o->built_in;
+    const perception::Recovery r = perception::Recover(demo, options);
+    perception::SaveTrack(o->out, r.track);
+    int measured = 0;
+    for (const perception::TrackFrame& f : r.track.frames) measured += f.measured ? 1 : 0;
+    const double total = r.depth_seconds + r.fit_seconds;
+    std::printf("wrote %s: %zu frames (%d measured, %zu bridged) from %zu, %zu entities\n",
+                o->out.c_str(), r.track.frames.size(), measured, r.track.frames.size() - measured,
+                demo.frames.size(), r.track.entities.size());
+    for (const perception::TrackEntity& e : r.track.entities) {
+      const Eigen::Vector3d p = e.pose.translation();
+      std::printf("  entity %-10s %-7s at (%.3f, %.3f, %.3f) m, size %.3f x %.3f x %.3f m\n",
+                  e.id.c_str(), e.class_name.c_str(), p.x(), p.y(), p.z(), e.size.x(), e.size.y(),
+                  e.size.z());
+    }
+    if (r.transport) {
+      std::printf("  rigid transport %.2f-%.2f s\n", r.transport->first, r.transport->second);
+    }
+    std::printf("  depth %s %.2f s, recovery %.2f s: %.1f frames/s\n",
+                demo.has_disparity && !o->built_in ? "(imported)" : "(SGBM)", r.depth_seconds,
+                r.fit_seconds, total > 0 ? double(demo.frames.size()) / total : 0.0);
+    std::optional<perception::ObjectTrack> truth;
+    if (!o->truth.empty()) {
+      truth = perception::LoadTrack(o->truth);
+      const perception::TrackErrors e = perception::CompareTracks(
+          r.track, *truth, options.shape.kind == perception::ObjectShape::Kind::kBox);
+      std::printf(
+          "  against %s: %d frames, position RMSE %.1f mm (max %.1f), axis RMSE %.2f deg, "
+          "orientation RMSE %.2f deg, %d observability mismatches\n",
+          o->truth.c_str(), e.frames, 1e3 * e.position_rmse, 1e3 * e.position_max, e.axis_rmse_deg,
+          e.orientation_rmse_deg, e.observability_mismatches);
+    }
+    if (!o->plots.empty()) WriteRecoveryPlots(o->plots, r, truth ? &*truth : nullptr);
+  });
+}
+
+void AddStereo(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand(
+      "stereo", "Disparity of one rectified pair (OpenCV SGBM), written as PFM (+inf invalid)");
+  struct Options {
+    std::string left, right, out;
+    perception::StereoOptions stereo;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("LEFT", o->left, "Left image")->required()->check(CLI::ExistingFile);
+  cmd->add_option("RIGHT", o->right, "Right image")->required()->check(CLI::ExistingFile);
+  cmd->add_option("-o,--output", o->out, "PFM file to write")->required();
+  cmd->add_option("--num-disparities", o->stereo.num_disparities,
+                  "Search range [px], a multiple of 16")
+      ->capture_default_str();
+  cmd->add_option("--min-disparity", o->stereo.min_disparity, "Smallest disparity [px]")
+      ->capture_default_str();
+  cmd->add_option("--block-size", o->stereo.block_size, "Block size [px], odd")
+      ->capture_default_str();
+  cmd->callback([o] {
+    const perception::DisparityMap d = perception::ComputeDisparity(o->left, o->right, o->stereo);
+    perception::WritePfm(o->out, d);
+    std::size_t valid = 0;
+    for (float v : d.data) valid += perception::DisparityMap::Valid(v) ? 1 : 0;
+    std::printf("wrote %s: %dx%d, %.1f %% of pixels valid\n", o->out.c_str(), d.width, d.height,
+                100.0 * double(valid) / double(d.data.size()));
+  });
+}
+
+}  // namespace
+
+void AddPerceptionCommands(CLI::App& app) {
+  AddRecordDemo(app);
+  AddRecover(app);
+  AddStereo(app);
+}
+
+}  // namespace saki::cli

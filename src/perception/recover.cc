@@ -1,0 +1,848 @@
+#include "perception/recover.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include <Eigen/Eigenvalues>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "core/format.h"
+#include "perception/stereo_internal.h"
+
+namespace saki::perception {
+namespace {
+
+namespace fs = std::filesystem;
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+using Clock = std::chrono::steady_clock;
+
+constexpr double kMovedDistance = 0.01;   // [m] moved from rest: in the hand (as skill/)
+constexpr double kRobustScale = 0.004;    // [m] Cauchy scale of the shape fit
+constexpr double kInlierDistance = 0.01;  // [m] a point this close to the fitted surface fits
+constexpr double kPlateThickness = 0.02;
+constexpr double kPriorTurn = 0.3;  // [rad] scale of the previous frame's rotation prior  // [m] a
+                                    // board's thickness (its back is never seen)
+
+double Seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+// --- masks and clouds ---------------------------------------------------------------------------
+
+// A mask as 0/255, or empty when the file does not exist. Throws for an unreadable file or a
+// size that differs from the calibration's.
+cv::Mat ReadMask(const fs::path& file, const StereoCalibration& c) {
+  if (!fs::exists(file)) return {};
+  cv::Mat m = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
+  SAKI_THROW_UNLESS(!m.empty(), file.string() + ": not an image OpenCV can read");
+  SAKI_THROW_UNLESS(m.cols == c.width && m.rows == c.height,
+                    core::Format("%s is %dx%d, but calibration.json says %dx%d",
+                                 file.string().c_str(), m.cols, m.rows, c.width, c.height));
+  cv::Mat binary;
+  cv::threshold(m, binary, 0, 255, cv::THRESH_BINARY);
+  return binary;
+}
+
+cv::Mat Disc(int radius) {
+  return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
+}
+
+// Per-frame depth: the built-in stereo over a region, or the folder's imported disparity.
+class DepthSource {
+ public:
+  DepthSource(const Demonstration& demo, const RecoverOptions& o) : demo_(demo), o_(o) {
+    imported_ = o.use_imported_disparity && demo.has_disparity;
+  }
+  bool imported() const { return imported_; }
+
+  // Disparity over `roi` of frame `frame` (CV_32F, +inf invalid).
+  cv::Mat Disparity(int frame, const cv::Rect& roi) {
+    const StereoCalibration& c = demo_.calibration;
+    if (imported_) {
+      if (frame != cached_frame_) {
+        const fs::path file = demo_.Disparity(frame);
+        SAKI_THROW_UNLESS(fs::exists(file), file.string() +
+                                                " is missing (the folder has disparity/, so "
+                                                "every frame needs one)");
+        cached_ = ReadPfm(file);
+        SAKI_THROW_UNLESS(
+            cached_.width == c.width && cached_.height == c.height,
+            core::Format("%s is %dx%d, but calibration.json says %dx%d", file.string().c_str(),
+                         cached_.width, cached_.height, c.width, c.height));
+        cached_frame_ = frame;
+      }
+      cv::Mat out(roi.size(), CV_32F);
+      for (int v = 0; v < roi.height; ++v) {
+        for (int u = 0; u < roi.width; ++u) out.at<float>(v, u) = cached_.at(roi.x + u, roi.y + v);
+      }
+      return out;
+    }
+    if (frame != image_frame_) {
+      left_ = internal::ReadGrey(demo_.Left(frame));
+      right_ = internal::ReadGrey(demo_.Right(frame));
+      for (const auto& [image, file] :
+           {std::pair{&left_, demo_.Left(frame)}, std::pair{&right_, demo_.Right(frame)}}) {
+        SAKI_THROW_UNLESS(
+            image->cols == c.width && image->rows == c.height,
+            core::Format("%s is %dx%d, but calibration.json says %dx%d", file.string().c_str(),
+                         image->cols, image->rows, c.width, c.height));
+      }
+      image_frame_ = frame;
+    }
+    return internal::DisparityInRegion(left_, right_, roi, o_.stereo);
+  }
+
+ private:
+  const Demonstration& demo_;
+  const RecoverOptions& o_;
+  bool imported_ = false;
+  DisparityMap cached_;
+  int cached_frame_ = -1, image_frame_ = -1;
+  cv::Mat left_, right_;
+};
+
+// World points of the mask's pixels that have a valid disparity.
+std::vector<Vector3d> Cloud(const cv::Mat& mask, int frame, const core::SE3& X_WC,
+                            const StereoCalibration& c, DepthSource& depth, double* seconds) {
+  const cv::Rect roi = cv::boundingRect(mask);
+  std::vector<Vector3d> points;
+  if (roi.empty()) return points;
+  const auto start = Clock::now();
+  const cv::Mat d = depth.Disparity(frame, roi);
+  *seconds += Seconds(start);
+  const double fb = c.fx * c.baseline;
+  for (int v = 0; v < roi.height; ++v) {
+    const std::uint8_t* m = mask.ptr<std::uint8_t>(roi.y + v) + roi.x;
+    const float* dv = d.ptr<float>(v);
+    for (int u = 0; u < roi.width; ++u) {
+      if (m[u] == 0 || !DisparityMap::Valid(dv[u])) continue;
+      const double Z = fb / dv[u];
+      points.push_back(X_WC * c.Unproject(roi.x + u, roi.y + v, Z));
+    }
+  }
+  return points;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  const auto mid = v.begin() + static_cast<long>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const auto k = static_cast<long>(std::clamp(q, 0.0, 1.0) * double(v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[static_cast<std::size_t>(k)];
+}
+
+// Drops points whose depth from the camera strays more than `extent` from the median depth,
+// then points farther than `extent` from the (coordinate-wise) median point.
+std::vector<Vector3d> RemoveOutliers(const std::vector<Vector3d>& points, const Vector3d& camera,
+                                     double extent) {
+  std::vector<double> range(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) range[i] = (points[i] - camera).norm();
+  const double r_med = Median(range);
+  std::vector<Vector3d> kept;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (std::abs(range[i] - r_med) <= extent) kept.push_back(points[i]);
+  }
+  Vector3d med;
+  for (int a = 0; a < 3; ++a) {
+    std::vector<double> c(kept.size());
+    for (std::size_t i = 0; i < kept.size(); ++i) c[i] = kept[i][a];
+    med[a] = Median(c);
+  }
+  std::vector<Vector3d> out;
+  for (const Vector3d& p : kept) {
+    if ((p - med).norm() <= extent) out.push_back(p);
+  }
+  return out;
+}
+
+// --- the shape fit ------------------------------------------------------------------------------
+
+// Signed distance from a point in the object frame to a solid primitive.
+double SignedDistance(const ObjectShape& s, const Vector3d& q) {
+  if (s.kind == ObjectShape::Kind::kCylinder) {
+    const double r = q.head<2>().norm(), R = s.size[0], h = 0.5 * s.size[1];
+    const double dr = r - R, dz = std::abs(q.z()) - h;
+    if (dr <= 0 && dz <= 0) return std::max(dr, dz);
+    return std::hypot(std::max(dr, 0.0), std::max(dz, 0.0));
+  }
+  const Vector3d d = q.cwiseAbs() - 0.5 * s.size;
+  return d.cwiseMax(0.0).norm() + std::min(d.maxCoeff(), 0.0);
+}
+
+Matrix3d RotationFromZ(const Vector3d& axis) {
+  return Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(), axis).toRotationMatrix();
+}
+
+Matrix3d Exp(const Vector3d& w) {
+  const double angle = w.norm();
+  if (angle < 1e-12) return Matrix3d::Identity();
+  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+}
+
+struct Pose {
+  Vector3d centre = Vector3d::Zero();
+  Matrix3d R = Matrix3d::Identity();  // R_WO
+};
+
+struct FitResult {
+  Pose pose;
+  double cost = 0;
+  double rms = 0;  // [m] RMS distance of the inliers
+  double inlier_fraction = 0;
+};
+
+// Robust (Cauchy) Levenberg–Marquardt fit of the primitive to the points. Parameters: centre
+// (3) and a rotation perturbation — 2 for a cylinder (its spin is not observable), 3 for a box.
+class ShapeFit {
+ public:
+  ShapeFit(const ObjectShape& shape, const std::vector<Vector3d>& points)
+      : shape_(shape), points_(points) {}
+
+  /// A prior on the rotation (the previous frame's): its axis (cylinder) or its columns (box)
+  /// are pulled toward `R` so that a turn of `scale` radians costs as much as every point being
+  /// one robust scale off the surface. Partial views (a can's top behind a hand) are ambiguous;
+  /// the object turns little between frames.
+  void SetRotationPrior(const Matrix3d& R, double scale) {
+    prior_ = R;
+    prior_weight_ = std::sqrt(double(points_.size())) * kRobustScale / scale;
+  }
+
+  // The points within kInlierDistance of the primitive at `pose`.
+  std::vector<Vector3d> Inliers(const Pose& pose) const {
+    std::vector<Vector3d> out;
+    const Matrix3d Rt = pose.R.transpose();
+    for (const Vector3d& p : points_) {
+      if (std::abs(SignedDistance(shape_, Rt * (p - pose.centre))) < kInlierDistance)
+        out.push_back(p);
+    }
+    return out;
+  }
+
+  FitResult Run(const Pose& start) const {
+    const bool cylinder = shape_.kind == ObjectShape::Kind::kCylinder;
+    const int n = cylinder ? 5 : 6;
+    Pose base = start;
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+    double lambda = 1e-3;
+    Eigen::VectorXd r;
+    Residuals(base, x, &r);
+    double cost = RobustCost(r);
+    for (int iteration = 0; iteration < 30; ++iteration) {
+      Eigen::MatrixXd J(r.size(), n);
+      for (int j = 0; j < n; ++j) {
+        Eigen::VectorXd xp = x;
+        const double h = j < 3 ? 1e-5 : 1e-5;
+        xp[j] += h;
+        Eigen::VectorXd rp;
+        Residuals(base, xp, &rp);
+        J.col(j) = (rp - r) / h;
+      }
+      // IRLS weights of the Cauchy loss.
+      Eigen::VectorXd w(r.size());
+      for (int i = 0; i < r.size(); ++i) w[i] = 1.0 / (1.0 + std::pow(r[i] / kRobustScale, 2));
+      const Eigen::MatrixXd JtW = J.transpose() * w.asDiagonal();
+      const Eigen::MatrixXd H = JtW * J;
+      const Eigen::VectorXd g = JtW * r;
+      bool improved = false;
+      for (int attempt = 0; attempt < 8 && !improved; ++attempt) {
+        Eigen::MatrixXd A = H;
+        A.diagonal() += lambda * (H.diagonal().array() + 1e-9).matrix();
+        const Eigen::VectorXd step = -A.ldlt().solve(g);
+        const Eigen::VectorXd x_new = x + step;
+        Eigen::VectorXd r_new;
+        Residuals(base, x_new, &r_new);
+        const double cost_new = RobustCost(r_new);
+        if (cost_new < cost) {
+          improved = true;
+          const bool small = step.norm() < 1e-7 || cost - cost_new < 1e-12 * (1 + cost);
+          x = x_new;
+          r = r_new;
+          cost = cost_new;
+          lambda = std::max(lambda / 3, 1e-9);
+          if (small) iteration = 1000;
+        } else {
+          lambda *= 4;
+        }
+      }
+      if (!improved) break;
+      // Re-base the rotation so the perturbation stays small.
+      base = Apply(base, x);
+      x.setZero();
+      Residuals(base, x, &r);
+    }
+    FitResult result;
+    result.pose = Apply(base, x);
+    result.cost = cost;
+    int inliers = 0;
+    double sum = 0;
+    const long n_points = static_cast<long>(points_.size());
+    for (long i = 0; i < n_points; ++i) {
+      if (std::abs(r[i]) < kInlierDistance) {
+        ++inliers;
+        sum += r[i] * r[i];
+      }
+    }
+    result.inlier_fraction = n_points ? double(inliers) / double(n_points) : 0;
+    result.rms = inliers ? std::sqrt(sum / inliers) : 1e9;
+    return result;
+  }
+
+ private:
+  Pose Apply(const Pose& base, const Eigen::VectorXd& x) const {
+    Pose p;
+    p.centre = base.centre + x.head<3>();
+    if (shape_.kind == ObjectShape::Kind::kCylinder) {
+      const Vector3d a0 = base.R.col(2);
+      const Vector3d t1 = base.R.col(0), t2 = base.R.col(1);
+      const Vector3d a = (a0 + x[3] * t1 + x[4] * t2).normalized();
+      p.R = RotationFromZ(a);
+    } else {
+      p.R = base.R * Exp(x.segment<3>(3));
+    }
+    return p;
+  }
+  void Residuals(const Pose& base, const Eigen::VectorXd& x, Eigen::VectorXd* r) const {
+    const Pose p = Apply(base, x);
+    const long n = static_cast<long>(points_.size());
+    const bool cylinder = shape_.kind == ObjectShape::Kind::kCylinder;
+    r->resize(n + (prior_ ? (cylinder ? 3 : 9) : 0));
+    const Matrix3d Rt = p.R.transpose();
+    for (long i = 0; i < n; ++i) {
+      (*r)[i] = SignedDistance(shape_, Rt * (points_[std::size_t(i)] - p.centre));
+    }
+    if (prior_) {
+      if (cylinder) {
+        const Vector3d a = p.R.col(2), a0 = prior_->col(2);
+        r->segment<3>(n) = prior_weight_ * (a.dot(a0) >= 0 ? Vector3d(a - a0) : Vector3d(a + a0));
+      } else {
+        for (int c = 0; c < 3; ++c)
+          r->segment<3>(n + 3 * c) = prior_weight_ * (p.R.col(c) - prior_->col(c));
+      }
+    }
+  }
+  static double RobustCost(const Eigen::VectorXd& r) {
+    double c = 0;
+    for (int i = 0; i < r.size(); ++i) c += std::log1p(std::pow(r[i] / kRobustScale, 2));
+    return 0.5 * kRobustScale * kRobustScale * c;
+  }
+
+  const ObjectShape& shape_;
+  const std::vector<Vector3d>& points_;
+  std::optional<Matrix3d> prior_;
+  double prior_weight_ = 0;
+};
+
+Vector3d Centroid(const std::vector<Vector3d>& points) {
+  Vector3d c = Vector3d::Zero();
+  for (const Vector3d& p : points) c += p;
+  return points.empty() ? c : Vector3d(c / double(points.size()));
+}
+
+// Principal axes of a cloud: eigenvalues increasing, vectors as columns.
+Eigen::SelfAdjointEigenSolver<Matrix3d> PrincipalAxes(const std::vector<Vector3d>& points) {
+  const Vector3d c = Centroid(points);
+  Matrix3d cov = Matrix3d::Zero();
+  for (const Vector3d& p : points) cov += (p - c) * (p - c).transpose();
+  cov /= std::max<double>(1, double(points.size()));
+  return Eigen::SelfAdjointEigenSolver<Matrix3d>(cov);
+}
+
+// The box's rotations that leave its shape unchanged: 180° about each axis.
+std::array<Matrix3d, 4> BoxSymmetries() {
+  return {Matrix3d::Identity(), Matrix3d(Eigen::Vector3d(1, -1, -1).asDiagonal()),
+          Matrix3d(Eigen::Vector3d(-1, 1, -1).asDiagonal()),
+          Matrix3d(Eigen::Vector3d(-1, -1, 1).asDiagonal())};
+}
+
+double RotationAngle(const Matrix3d& A, const Matrix3d& B) {
+  const double c = std::clamp(0.5 * ((A.transpose() * B).trace() - 1), -1.0, 1.0);
+  return std::acos(c);
+}
+
+// Starting poses for a frame with no recent estimate: the visible surface's centroid pushed
+// away from the camera, axis up or along the cloud's longest extent.
+std::vector<Pose> ColdStarts(const ObjectShape& s, const std::vector<Vector3d>& points,
+                             const Vector3d& camera) {
+  const Vector3d c = Centroid(points);
+  const Vector3d away = (c - camera).normalized();
+  const auto axes = PrincipalAxes(points);
+  std::vector<Pose> starts;
+  if (s.kind == ObjectShape::Kind::kCylinder) {
+    for (const Vector3d& axis :
+         {Vector3d(Vector3d::UnitZ()), Vector3d(axes.eigenvectors().col(2))}) {
+      Pose p;
+      p.R = RotationFromZ(axis.z() < 0 ? Vector3d(-axis) : axis);
+      p.centre = c + away * 0.5 * s.size[0];
+      starts.push_back(p);
+    }
+  } else {
+    // Upright, the longest box side along the cloud's longest horizontal extent.
+    Vector3d long_dir = axes.eigenvectors().col(2);
+    long_dir.z() = 0;
+    if (long_dir.norm() < 1e-6) long_dir = Vector3d::UnitX();
+    long_dir.normalize();
+    Matrix3d R = Matrix3d::Identity();
+    R.col(2) = Vector3d::UnitZ();
+    R.col(0) = long_dir;
+    R.col(1) = R.col(2).cross(R.col(0));
+    Pose p;
+    p.R = R;
+    p.centre = c + away * 0.5 * s.size.minCoeff();
+    starts.push_back(p);
+    Pose turned = p;  // the cloud's long extent may be the box's second side
+    turned.R = R * Exp(Vector3d(0, 0, 0.5 * M_PI));
+    starts.push_back(turned);
+  }
+  return starts;
+}
+
+// Pixels the object's outline can cover, unoccluded, seen from `camera` at its distance.
+double ExpectedPixels(const ObjectShape& s, const Vector3d& centre, const Vector3d& camera,
+                      const StereoCalibration& cal) {
+  const double distance = (camera - centre).norm();
+  // The largest silhouette over all orientations, so a wrong fit cannot shrink the bar:
+  // |(side, cap)| for a cylinder, |(face areas)| for a box.
+  double area;
+  if (s.kind == ObjectShape::Kind::kCylinder) {
+    area = std::hypot(2 * s.size[0] * s.size[1], M_PI * s.size[0] * s.size[0]);
+  } else {
+    area = Vector3d(s.size[1] * s.size[2], s.size[0] * s.size[2], s.size[0] * s.size[1]).norm();
+  }
+  return std::max(1.0, area * cal.fx * cal.fy / (distance * distance));
+}
+
+std::vector<Vector3d> Subsample(const std::vector<Vector3d>& points, int max_points) {
+  if (static_cast<int>(points.size()) <= max_points) return points;
+  std::vector<Vector3d> out;
+  out.reserve(max_points);
+  const double stride = double(points.size()) / max_points;
+  for (int i = 0; i < max_points; ++i) out.push_back(points[std::size_t(i * stride)]);
+  return out;
+}
+
+// --- entities -----------------------------------------------------------------------------------
+
+TrackEntity FitEntity(const std::string& id, const std::vector<Vector3d>& pooled,
+                      const Vector3d& camera) {
+  // Trim the 2 % tails of each coordinate (stray matches at the mask's edges).
+  std::vector<double> xs, ys, zs;
+  for (const Vector3d& p : pooled) {
+    xs.push_back(p.x());
+    ys.push_back(p.y());
+    zs.push_back(p.z());
+  }
+  const Vector3d lo(Percentile(xs, 0.02), Percentile(ys, 0.02), Percentile(zs, 0.02));
+  const Vector3d hi(Percentile(xs, 0.98), Percentile(ys, 0.98), Percentile(zs, 0.98));
+  std::vector<Vector3d> points;
+  for (const Vector3d& p : pooled) {
+    if ((p.array() >= lo.array()).all() && (p.array() <= hi.array()).all()) points.push_back(p);
+  }
+  SAKI_THROW_UNLESS(points.size() >= 50,
+                    core::Format("entity %s: only %zu points with depth in its masks", id.c_str(),
+                                 points.size()));
+  TrackEntity e;
+  e.id = id;
+  e.class_name = ClassOfId(id);
+  const auto axes = PrincipalAxes(points);
+  const Vector3d normal = axes.eigenvectors().col(0);
+  const double thinness = std::sqrt(std::max(0.0, axes.eigenvalues()[0]));
+  if (thinness < 0.01 && std::abs(normal.z()) < 0.3) {
+    // A vertical plate: z toward the camera, y up in its plane.
+    Vector3d z = normal;
+    const Vector3d c = Centroid(points);
+    if (z.dot(camera - c) < 0) z = -z;
+    const Vector3d y = (Vector3d::UnitZ() - Vector3d::UnitZ().dot(z) * z).normalized();
+    const Vector3d x = y.cross(z);
+    std::vector<double> us, vs, ws;
+    for (const Vector3d& p : points) {
+      us.push_back((p - c).dot(x));
+      vs.push_back((p - c).dot(y));
+      ws.push_back((p - c).dot(z));
+    }
+    const double u0 = Percentile(us, 0.01), u1 = Percentile(us, 0.99);
+    const double v0 = Percentile(vs, 0.01), v1 = Percentile(vs, 0.99);
+    const double face = Median(ws);
+    Matrix3d R;
+    R << x, y, z;
+    const Vector3d centre =
+        c + x * 0.5 * (u0 + u1) + y * 0.5 * (v0 + v1) + z * (face - 0.5 * kPlateThickness);
+    e.pose = core::SE3(core::SO3::FromMatrix(R), centre);
+    e.size = Vector3d(u1 - u0, v1 - v0, kPlateThickness);
+    return e;
+  }
+  // An upright box: the footprint's minimum-area rectangle, from the support to the top.
+  std::vector<cv::Point2f> xy;
+  for (const Vector3d& p : points) xy.emplace_back(float(p.x()), float(p.y()));
+  const cv::RotatedRect rect = cv::minAreaRect(xy);
+  double yaw = rect.angle * M_PI / 180.0;
+  double sx = rect.size.width, sy = rect.size.height;
+  while (yaw > M_PI / 4) {
+    yaw -= M_PI / 2;
+    std::swap(sx, sy);
+  }
+  while (yaw <= -M_PI / 4) {
+    yaw += M_PI / 2;
+    std::swap(sx, sy);
+  }
+  double bottom = hi.z() > 0 ? lo.z() : 0;
+  const double top = hi.z();
+  if (bottom < 0.03) bottom = 0;  // stands on the floor
+  e.pose =
+      core::SE3(core::SO3::FromMatrix(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix()),
+                Vector3d(rect.center.x, rect.center.y, 0.5 * (top + bottom)));
+  e.size = Vector3d(sx, sy, std::max(top - bottom, 0.005));
+  return e;
+}
+
+}  // namespace
+
+Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
+  CheckStereoOptions(o.stereo);
+  SAKI_THROW_UNLESS(!o.object_id.empty(), "recover: no object id given");
+  SAKI_THROW_UNLESS(o.shape.size.allFinite() && (o.shape.kind == ObjectShape::Kind::kBox
+                                                     ? (o.shape.size.array() > 0).all()
+                                                     : o.shape.size[0] > 0 && o.shape.size[1] > 0),
+                    "recover: the object's shape needs positive sizes");
+  const auto known = std::find(demo.mask_ids.begin(), demo.mask_ids.end(), o.object_id);
+  if (known == demo.mask_ids.end()) {
+    std::string ids;
+    for (const std::string& id : demo.mask_ids) ids += (ids.empty() ? "" : ", ") + id;
+    throw Error((demo.dir / "masks" / o.object_id).string() +
+                " is missing (mask folders: " + (ids.empty() ? "none" : ids) + ")");
+  }
+  const StereoCalibration& cal = demo.calibration;
+  DepthSource depth(demo, o);
+  Recovery out;
+  const auto start = Clock::now();
+  const double extent = o.shape.kind == ObjectShape::Kind::kCylinder
+                            ? std::hypot(2 * o.shape.size[0], o.shape.size[1])
+                            : o.shape.size.norm();
+
+  // --- the object, frame by frame
+  std::vector<TrackFrame> frames;
+  std::vector<bool> in_contact;
+  std::optional<Pose> last;
+  double last_t = -1e9;
+  bool any_mask = false;
+  for (std::size_t k = 0; k < demo.frames.size(); ++k) {
+    const int frame = demo.frames[k];
+    const CameraPose& pose = demo.poses[k];
+    FrameReport report;
+    report.frame = frame;
+    report.t = pose.t;
+    TrackFrame tf;
+    tf.t = pose.t;
+    tf.measured = false;
+    cv::Mat mask = ReadMask(demo.Mask(o.object_id, frame), cal);
+    bool contact = false;
+    if (mask.empty()) {
+      report.why_not = "no mask file";
+    } else {
+      any_mask = any_mask || cv::countNonZero(mask) > 0;
+      if (demo.has_hand_masks) {
+        cv::Mat hand = ReadMask(demo.HandMask(frame), cal);
+        if (!hand.empty()) {
+          cv::Mat near, grown;
+          cv::dilate(hand, near, Disc(o.hand_margin + 2));
+          contact = cv::countNonZero(near & mask) >= 5;
+          cv::dilate(hand, grown, Disc(o.hand_margin));
+          mask.setTo(0, grown);
+        }
+      }
+      if (o.mask_erosion > 0) cv::erode(mask, mask, Disc(o.mask_erosion));
+      report.mask_pixels = cv::countNonZero(mask);
+      if (report.mask_pixels == 0) report.why_not = "empty mask";
+    }
+    in_contact.push_back(contact);
+    if (report.why_not.empty()) {
+      const Vector3d camera = pose.X_WC.translation();
+      std::vector<Vector3d> points = RemoveOutliers(
+          Cloud(mask, frame, pose.X_WC, cal, depth, &out.depth_seconds), camera, extent);
+      report.points = static_cast<int>(points.size());
+      if (report.points < o.min_points) {
+        report.why_not = core::Format("%d points with depth", report.points);
+      } else {
+        const std::vector<Vector3d> fit_points = Subsample(points, o.max_fit_points);
+        ShapeFit fit(o.shape, fit_points);
+        // The last accepted rotation is a prior for up to a second, weaker as the gap grows.
+        const double gap = pose.t - last_t;
+        const bool recent = last && gap < 0.25;
+        const double prior_turn = kPriorTurn + 0.6 * gap;
+        if (last && gap < 1.0) fit.SetRotationPrior(last->R, prior_turn);
+        // From the previous estimate when it is recent, and from cold starts (which rescue a
+        // frame after a wrong one); the lowest robust cost wins.
+        std::vector<Pose> starts = ColdStarts(o.shape, fit_points, camera);
+        if (recent) starts.insert(starts.begin(), *last);
+        FitResult best;
+        best.cost = 1e300;
+        for (const Pose& s : starts) {
+          const FitResult r = fit.Run(s);
+          if (r.cost < best.cost) best = r;
+        }
+        // Refit to the inliers alone (boundary pixels of mixed depth pull even a robust fit).
+        const std::vector<Vector3d> inliers = fit.Inliers(best.pose);
+        if (static_cast<int>(inliers.size()) >= o.min_points) {
+          ShapeFit refit(o.shape, inliers);
+          if (last && gap < 1.0) refit.SetRotationPrior(last->R, prior_turn);
+          best = refit.Run(best.pose);
+        }
+        report.fit_rms = best.rms;
+        const double seen =
+            double(report.points) / ExpectedPixels(o.shape, best.pose.centre, camera, cal);
+        if (best.inlier_fraction < 0.5 || best.rms > o.max_fit_rms) {
+          report.why_not = core::Format("poor shape fit (rms %.1f mm, %.0f %% inliers)",
+                                        1e3 * best.rms, 100 * best.inlier_fraction);
+        } else if (seen < o.min_visible_fraction) {
+          report.why_not =
+              core::Format("mostly hidden (%.0f %% of its outline has depth)", 100 * seen);
+        } else {
+          Pose p = best.pose;
+          if (o.shape.kind == ObjectShape::Kind::kCylinder) {
+            tf.rotation = RotationObserved::kAxis;
+            tf.axis = p.R.col(2);  // its sign is settled below, once outliers are out
+          } else {
+            Eigen::Quaterniond q(p.R);
+            tf.rotation = RotationObserved::kFull;
+            tf.orientation = q.normalized();
+          }
+          tf.position = p.centre;
+          tf.measured = true;
+          report.measured = true;
+          last = p;
+          last_t = pose.t;
+        }
+      }
+    }
+    frames.push_back(tf);
+    out.frames.push_back(report);
+  }
+  SAKI_THROW_UNLESS(
+      any_mask, (demo.dir / "masks" / o.object_id).string() + ": no frame has a non-empty mask");
+  // --- frames that disagree with their neighbours (a wrong fit, usually under heavy
+  // occlusion): the measured frames within ±kWindow predict each frame by a straight line
+  // (least squares in time); the frame farthest from its prediction, if beyond kJump (or, with
+  // an axis, kTurn from the neighbours' mean axis), is dropped, and the test repeats. A frame
+  // with fewer than two measured neighbours in its window is dropped too.
+  {
+    constexpr double kJump = 0.02, kTurn = 0.4, kWindow = 0.25;
+    auto deviation = [&](std::size_t k) {
+      double st = 0, n = 0;
+      Vector3d sp = Vector3d::Zero(), spt = Vector3d::Zero(), axis = Vector3d::Zero();
+      double stt = 0;
+      for (std::size_t j = 0; j < frames.size(); ++j) {
+        const double dt = frames[j].t - frames[k].t;
+        if (j == k || !frames[j].measured || std::abs(dt) > kWindow) continue;
+        n += 1;
+        st += dt;
+        stt += dt * dt;
+        sp += frames[j].position;
+        spt += frames[j].position * dt;
+        if (frames[j].axis && frames[k].axis) {
+          axis += frames[j].axis->dot(*frames[k].axis) < 0 ? Vector3d(-*frames[j].axis)
+                                                           : *frames[j].axis;
+        }
+      }
+      if (n < 2) return 1.5;  // an isolated fit amid rejected frames is not trusted
+      // p(dt) = a + b dt fitted to the neighbours; the prediction at dt = 0 is a.
+      const double det = n * stt - st * st;
+      const Vector3d predicted =
+          det > 1e-12 ? Vector3d((stt * sp - st * spt) / det) : Vector3d(sp / n);
+      double score = (frames[k].position - predicted).norm() / kJump;
+      if (frames[k].axis && axis.norm() > 1e-9) {
+        const double turn =
+            std::acos(std::min(1.0, std::abs(axis.normalized().dot(*frames[k].axis))));
+        score = std::max(score, turn / kTurn);
+      }
+      return score;
+    };
+    for (;;) {
+      std::size_t worst = frames.size();
+      double worst_score = 1.0;
+      for (std::size_t k = 0; k < frames.size(); ++k) {
+        if (!frames[k].measured) continue;
+        const double score = deviation(k);
+        if (score > worst_score) {
+          worst_score = score;
+          worst = k;
+        }
+      }
+      if (worst == frames.size()) break;
+      frames[worst].measured = false;
+      out.frames[worst].measured = false;
+      out.frames[worst].why_not = "disagrees with the neighbouring frames";
+    }
+  }
+  // --- rotation: continuous through the track (a cylinder's axis sign and a box's symmetric
+  // turns are not observable), starting upright
+  {
+    Matrix3d previous = Matrix3d::Identity();
+    bool first_full = true;
+    for (TrackFrame& f : frames) {
+      if (!f.measured) continue;
+      if (f.rotation == RotationObserved::kAxis) {
+        if (f.axis->dot(previous.col(2)) < 0) f.axis = -*f.axis;
+        previous = RotationFromZ(*f.axis);
+      } else if (f.rotation == RotationObserved::kFull) {
+        const Matrix3d R = f.orientation->toRotationMatrix();
+        Matrix3d nearest = R;
+        if (first_full) {
+          // The symmetric rotation that is most upright, then x most along the first fit's.
+          for (const Matrix3d& S : BoxSymmetries()) {
+            if ((R * S).col(2).z() > nearest.col(2).z() + 1e-9) nearest = R * S;
+          }
+          first_full = false;
+        } else {
+          for (const Matrix3d& S : BoxSymmetries()) {
+            if (RotationAngle(R * S, previous) < RotationAngle(nearest, previous)) nearest = R * S;
+          }
+        }
+        Eigen::Quaterniond q(nearest);
+        q.normalize();
+        if (q.w() < 0) q.coeffs() = -q.coeffs();
+        f.orientation = q;
+        f.axis = q * Vector3d::UnitZ();
+        previous = nearest;
+      }
+    }
+  }
+  // --- gaps: bridged linearly and flagged; unmeasured ends dropped
+  std::size_t first = 0, last_k = frames.size();
+  while (first < frames.size() && !frames[first].measured) ++first;
+  while (last_k > first && !frames[last_k - 1].measured) --last_k;
+  SAKI_THROW_UNLESS(last_k - first >= 2,
+                    core::Format("recover %s: fewer than two frames measured (of %zu)",
+                                 o.object_id.c_str(), frames.size()));
+  for (std::size_t k = first; k < last_k; ++k) {
+    if (frames[k].measured) continue;
+    std::size_t b = k;
+    while (!frames[b].measured) ++b;
+    const TrackFrame& A = frames[k - 1];
+    const TrackFrame& B = frames[b];
+    for (std::size_t j = k; j < b; ++j) {
+      const double w = (frames[j].t - A.t) / (B.t - A.t);
+      frames[j].position = (1 - w) * A.position + w * B.position;
+      frames[j].rotation = RotationObserved::kNone;
+      frames[j].axis.reset();
+      frames[j].orientation.reset();
+    }
+    k = b;
+  }
+  ObjectTrack& track = out.track;
+  track.format = kTrackFormat;
+  track.object_id = o.object_id;
+  track.object_class = o.object_class.empty() ? ClassOfId(o.object_id) : o.object_class;
+  track.object_axis = Vector3d::UnitZ();
+  track.source = "saki recover " + demo.dir.string() + " --object " + o.object_id;
+  track.frames.assign(frames.begin() + static_cast<long>(first),
+                      frames.begin() + static_cast<long>(last_k));
+
+  // --- the rigid-transport interval
+  const Vector3d rest = track.frames.front().position;
+  std::optional<std::size_t> attach;
+  for (std::size_t k = first; k < last_k && !attach; ++k) {
+    if (frames[k].measured && (frames[k].position - rest).norm() >= kMovedDistance) attach = k;
+  }
+  if (attach) {
+    std::size_t end = last_k - 1;
+    if (demo.has_hand_masks) {
+      // The hand lets go at the first frame after the attach where it no longer touches the
+      // object's mask in two consecutive frames that have masks.
+      for (std::size_t k = *attach; k + 1 < frames.size(); ++k) {
+        if (!in_contact[k] && !in_contact[k + 1] && !out.frames[k].why_not.starts_with("no mask") &&
+            !out.frames[k + 1].why_not.starts_with("no mask")) {
+          end = k > *attach ? k - 1 : *attach;
+          break;
+        }
+      }
+    }
+    out.transport = std::pair{frames[*attach].t, frames[std::min(end, frames.size() - 1)].t};
+  }
+
+  // --- static entities, pooled over frames spread across the demonstration
+  std::vector<std::string> entity_ids = o.entity_ids;
+  if (entity_ids.empty()) {
+    for (const std::string& id : demo.mask_ids) {
+      if (id != o.object_id) entity_ids.push_back(id);
+    }
+  }
+  for (const std::string& id : entity_ids) {
+    SAKI_THROW_UNLESS(
+        std::find(demo.mask_ids.begin(), demo.mask_ids.end(), id) != demo.mask_ids.end(),
+        (demo.dir / "masks" / id).string() + " is missing (entity " + id + ")");
+    std::vector<Vector3d> pooled;
+    Vector3d camera = Vector3d::Zero();
+    int used = 0;
+    const int n = static_cast<int>(demo.frames.size());
+    const int count = std::min(o.entity_frames, n);
+    for (int i = 0; i < count; ++i) {
+      const int k =
+          count == 1 ? 0 : static_cast<int>(std::lround(double(i) * (n - 1) / (count - 1)));
+      cv::Mat mask = ReadMask(demo.Mask(id, demo.frames[k]), cal);
+      if (mask.empty() || cv::countNonZero(mask) == 0) continue;
+      cv::erode(mask, mask, Disc(o.mask_erosion));
+      const CameraPose& pose = demo.poses[static_cast<std::size_t>(k)];
+      const std::vector<Vector3d> cloud =
+          Cloud(mask, demo.frames[k], pose.X_WC, cal, depth, &out.depth_seconds);
+      pooled.insert(pooled.end(), cloud.begin(), cloud.end());
+      camera += pose.X_WC.translation();
+      ++used;
+    }
+    SAKI_THROW_UNLESS(used > 0, (demo.dir / "masks" / id).string() +
+                                    ": no non-empty mask in the frames sampled for the entity");
+    track.entities.push_back(FitEntity(id, pooled, camera / used));
+  }
+  out.fit_seconds = Seconds(start) - out.depth_seconds;
+  return out;
+}
+
+TrackErrors CompareTracks(const ObjectTrack& recovered, const ObjectTrack& truth,
+                          bool symmetric_box) {
+  TrackErrors e;
+  double sum_p = 0, sum_axis = 0, sum_rot = 0;
+  int n_axis = 0, n_rot = 0;
+  std::size_t j = 0;
+  for (const TrackFrame& f : recovered.frames) {
+    if (!f.measured) continue;
+    while (j < truth.frames.size() && truth.frames[j].t < f.t - 1e-3) ++j;
+    if (j == truth.frames.size()) break;
+    const TrackFrame& g = truth.frames[j];
+    if (std::abs(g.t - f.t) > 1e-3) continue;
+    ++e.frames;
+    const double d = (f.position - g.position).norm();
+    sum_p += d * d;
+    e.position_max = std::max(e.position_max, d);
+    if (f.rotation != g.rotation) ++e.observability_mismatches;
+    if (f.axis && g.axis) {
+      const double a = std::acos(std::clamp(f.axis->dot(*g.axis), -1.0, 1.0));
+      sum_axis += a * a;
+      ++n_axis;
+    }
+    if (f.orientation && g.orientation) {
+      const Matrix3d A = f.orientation->toRotationMatrix(), B = g.orientation->toRotationMatrix();
+      double a = RotationAngle(A, B);
+      if (symmetric_box) {
+        for (const Matrix3d& S : BoxSymmetries()) a = std::min(a, RotationAngle(A * S, B));
+      }
+      sum_rot += a * a;
+      ++n_rot;
+    }
+  }
+  const double deg = 180.0 / M_PI;
+  if (e.frames) e.position_rmse = std::sqrt(sum_p / e.frames);
+  if (n_axis) e.axis_rmse_deg = deg * std::sqrt(sum_axis / n_axis);
+  if (n_rot) e.orientation_rmse_deg = deg * std::sqrt(sum_rot / n_rot);
+  return e;
+}
+
+}  // namespace saki::perception

@@ -1,0 +1,95 @@
+#pragma once
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "perception/demonstration.h"
+#include "perception/stereo.h"
+#include "perception/track.h"
+
+/// Object motion from a stereo demonstration (paper §Recover object motion): depth per frame
+/// (built-in SGBM restricted to the masked regions, or the folder's imported disparity), the
+/// object's cloud from its mask (hand pixels and outliers removed), registered in the world by
+/// the camera pose, and a fit of the object's primitive shape — so the position is the object
+/// frame's origin, not the centroid of the visible surface. docs/perception.md.
+namespace saki::perception {
+
+/// The manipulated object's primitive (from its object model, assets/objects/<class>.object.json).
+struct ObjectShape {
+  enum class Kind { kCylinder, kBox };
+  Kind kind = Kind::kCylinder;
+  /// cylinder: (radius, height, unused); box: full extents along the object axes [m]
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();
+};
+
+struct RecoverOptions {
+  std::string object_id;     ///< masks/<object_id>/ holds its masks
+  std::string object_class;  ///< empty: ClassOfId(object_id)
+  ObjectShape shape;
+  StereoOptions stereo;
+  /// Static entities to register (masks/<id>/); empty: every masks/ folder but the object's.
+  std::vector<std::string> entity_ids;
+  bool use_imported_disparity = true;  ///< use disparity/ when the folder has it
+  int mask_erosion = 2;      ///< [px] object masks shrink by this (boundary pixels mix depths)
+  int hand_margin = 5;       ///< [px] hand masks grow by this before they are removed (stereo
+                             ///< carries the nearer hand's depth a few pixels onto the object)
+  int min_points = 30;       ///< fewer surviving points: the frame is not measured
+  int max_fit_points = 400;  ///< points used by the shape fit (evenly subsampled)
+  /// [m] a fit whose robust RMS distance to the shape exceeds this is rejected (not measured)
+  double max_fit_rms = 0.012;
+  /// A frame whose points with depth cover less than this fraction of the object's largest
+  /// unoccluded outline is not measured (a sliver behind a hand or a bin wall fits many poses)
+  double min_visible_fraction = 0.15;
+  int entity_frames = 8;  ///< frames (spread over the demonstration) pooled per entity
+};
+
+/// What happened in one frame.
+struct FrameReport {
+  int frame = 0;
+  double t = 0;
+  int mask_pixels = 0;  ///< after hand removal and erosion
+  int points = 0;       ///< with a valid disparity, after outlier removal
+  double fit_rms = 0;   ///< [m]
+  bool measured = false;
+  std::string why_not;  ///< when not measured: "no mask file", "empty mask", "12 points", ...
+};
+
+struct Recovery {
+  ObjectTrack track;
+  std::vector<FrameReport> frames;
+  /// [s] the rigid-transport interval: from the first frame the object has moved
+  /// kMovedDistance (1 cm) in the hand to the last frame before the hand lets go (hand masks
+  /// needed for the end; without them, to the last measured frame).
+  std::optional<std::pair<double, double>> transport;
+  double depth_seconds = 0;  ///< wall time in stereo matching (or disparity reading)
+  double fit_seconds = 0;    ///< wall time in everything else
+};
+
+/// Recovers the object's track. Frames without a usable observation are bridged linearly and
+/// flagged `measured: false` (rotation "none"); frames before the first and after the last
+/// measured one are left out. Entities come from their masks pooled over several frames: an
+/// upright box (footprint as the minimum-area rectangle, yaw in (−45°, 45°]) or, for a vertical
+/// plane (a board on a wall), a plate whose z axis faces the camera (thickness unobservable:
+/// 2 cm). Throws saki::Error for a bad folder: images of the wrong size, a mask folder that is
+/// missing or holds no non-empty mask, an unreadable disparity file, an invalid shape.
+Recovery Recover(const Demonstration& demo, const RecoverOptions& options);
+
+/// Errors of a recovered track against a ground-truth track of the same recording, over frames
+/// present in both (matched by time within 1 ms) that the recovery measured.
+struct TrackErrors {
+  int frames = 0;
+  double position_rmse = 0;          ///< [m]
+  double position_max = 0;           ///< [m]
+  double axis_rmse_deg = 0;          ///< angle between axes, for frames where both have one
+  double orientation_rmse_deg = 0;   ///< full rotations; `symmetric_box` compares modulo the
+                                     ///< box's 180° turns
+  int observability_mismatches = 0;  ///< measured frames whose rotation flag differs from the truth
+};
+TrackErrors CompareTracks(const ObjectTrack& recovered, const ObjectTrack& truth,
+                          bool symmetric_box = false);
+
+}  // namespace saki::perception

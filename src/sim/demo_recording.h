@@ -1,0 +1,44 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+/// Synthetic human demonstrations recorded by a simulated stereo camera (`saki record-demo`):
+/// the scripted motion of skill::GenerateDemoMotion rendered in a MuJoCo scene, with a
+/// hand-and-forearm proxy that reaches, grasps and carries the object (occluding part of it) and
+/// lets go, seen by a calibrated, rectified stereo pair. Writes the demonstration folder that
+/// `saki recover` reads (perception/demonstration.h) and, apart from it, the ground truth.
+namespace saki::sim {
+
+struct RecordOptions {
+  int width = 640, height = 480;  ///< [px]
+  double rate = 30;               ///< [Hz] frame rate
+  double fovy_deg = 55;           ///< vertical field of view
+  double baseline = 0.12;         ///< [m] (a ZED-class head camera)
+  bool moving_camera = true;      ///< the camera sways a few cm (a handheld or head camera)
+  double pixel_noise = 2.0;       ///< σ of the image noise, in 8-bit levels
+  double mask_drop_rate = 0.03;   ///< fraction of frames whose mask file is missing
+};
+
+struct RecordSummary {
+  int frames = 0;
+  std::vector<std::string> mask_ids;  ///< the object first, then the static entities
+  int dropped_masks = 0;              ///< over all ids
+  std::string object_id;
+  double seconds = 0;  ///< wall time
+};
+
+/// Records `task` (can_disposal, tape_placement, wiping, pouring) with `seed` into `dir`:
+///   calibration.json, camera_poses.jsonl, frames/NNNNNN_{left,right}.png,
+///   masks/<id>/NNNNNN.png for the object and each entity (mask noise: per frame the boundary
+///   shrinks or grows by 1–2 px at random, and a fraction of frames has no mask file),
+///   hand_masks/NNNNNN.png (exact), scene.xml (the MuJoCo scene, loadable on its own), and
+///   ground_truth.track.json — the true object motion at the frame times (never read by
+///   recovery). Same task, seed and options, same files. Throws saki::Error for an unknown task
+///   or invalid options.
+RecordSummary RecordDemo(const std::string& task, std::uint64_t seed,
+                         const std::filesystem::path& dir, const RecordOptions& options = {});
+
+}  // namespace saki::sim
