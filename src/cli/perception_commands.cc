@@ -69,6 +69,10 @@ perception::ObjectShape ShapeOfClass(const std::string& cls, const std::string& 
   if (model.shape == skill::ShapeKind::kCylinder) {
     shape.kind = perception::ObjectShape::Kind::kCylinder;
     shape.size = Eigen::Vector3d(model.size[0], model.size[1], 0);
+    if (model.hollow) {
+      shape.inner_radius = model.hollow->inner_radius;
+      shape.bottom_thickness = model.hollow->bottom_thickness;
+    }
   } else if (model.shape == skill::ShapeKind::kBox) {
     shape.kind = perception::ObjectShape::Kind::kBox;
     shape.size = model.size.head<3>();

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <unordered_map>
 
 #include <Eigen/Eigenvalues>
 #include <opencv2/imgcodecs.hpp>
@@ -108,7 +109,8 @@ class DepthSource {
 
 // World points of the mask's pixels that have a valid disparity.
 std::vector<Vector3d> Cloud(const cv::Mat& mask, int frame, const core::SE3& X_WC,
-                            const StereoCalibration& c, DepthSource& depth, double* seconds) {
+                            const StereoCalibration& c, DepthSource& depth, double* seconds,
+                            int stride = 1) {
   const cv::Rect roi = cv::boundingRect(mask);
   std::vector<Vector3d> points;
   if (roi.empty()) return points;
@@ -116,10 +118,10 @@ std::vector<Vector3d> Cloud(const cv::Mat& mask, int frame, const core::SE3& X_W
   const cv::Mat d = depth.Disparity(frame, roi);
   *seconds += Seconds(start);
   const double fb = c.fx * c.baseline;
-  for (int v = 0; v < roi.height; ++v) {
+  for (int v = 0; v < roi.height; v += stride) {
     const std::uint8_t* m = mask.ptr<std::uint8_t>(roi.y + v) + roi.x;
     const float* dv = d.ptr<float>(v);
-    for (int u = 0; u < roi.width; ++u) {
+    for (int u = 0; u < roi.width; u += stride) {
       if (m[u] == 0 || !DisparityMap::Valid(dv[u])) continue;
       const double Z = fb / dv[u];
       points.push_back(X_WC * c.Unproject(roi.x + u, roi.y + v, Z));
@@ -168,13 +170,23 @@ std::vector<Vector3d> RemoveOutliers(const std::vector<Vector3d>& points, const 
 
 // --- the shape fit ------------------------------------------------------------------------------
 
-// Signed distance from a point in the object frame to a solid primitive.
+// Signed distance from (x, y) to the rectangle centred at (cx, cy) with half sizes (hx, hy).
+double Box2(double x, double y, double cx, double cy, double hx, double hy) {
+  const double dx = std::abs(x - cx) - hx, dy = std::abs(y - cy) - hy;
+  return std::hypot(std::max(dx, 0.0), std::max(dy, 0.0)) + std::min(std::max(dx, dy), 0.0);
+}
+
+// Signed distance from a point in the object frame to the primitive.
 double SignedDistance(const ObjectShape& s, const Vector3d& q) {
   if (s.kind == ObjectShape::Kind::kCylinder) {
+    // In the (r, z) half-plane the solid is a rectangle (or a wall and a bottom).
     const double r = q.head<2>().norm(), R = s.size[0], h = 0.5 * s.size[1];
-    const double dr = r - R, dz = std::abs(q.z()) - h;
-    if (dr <= 0 && dz <= 0) return std::max(dr, dz);
-    return std::hypot(std::max(dr, 0.0), std::max(dz, 0.0));
+    if (s.inner_radius <= 0) return Box2(r, q.z(), 0.5 * R, 0, 0.5 * R, h);
+    const double wall =
+        Box2(r, q.z(), 0.5 * (R + s.inner_radius), 0, 0.5 * (R - s.inner_radius), h);
+    if (s.bottom_thickness <= 0) return wall;
+    const double t = s.bottom_thickness;
+    return std::min(wall, Box2(r, q.z(), 0.5 * R, -h + 0.5 * t, 0.5 * R, 0.5 * t));
   }
   const Vector3d d = q.cwiseAbs() - 0.5 * s.size;
   return d.cwiseMax(0.0).norm() + std::min(d.maxCoeff(), 0.0);
@@ -433,8 +445,60 @@ std::vector<Vector3d> Subsample(const std::vector<Vector3d>& points, int max_poi
 
 // --- entities -----------------------------------------------------------------------------------
 
-TrackEntity FitEntity(const std::string& id, const std::vector<Vector3d>& pooled,
+// The points of the largest 26-connected set of occupied voxels (stray stereo matches float
+// apart from the entity's surface).
+std::vector<Vector3d> LargestCluster(const std::vector<Vector3d>& points, double voxel) {
+  auto key = [voxel](const Vector3d& p) {
+    const Eigen::Array3i c = (p / voxel).array().floor().cast<int>();
+    return (std::int64_t(c.x() & 0x1FFFFF) << 42) | (std::int64_t(c.y() & 0x1FFFFF) << 21) |
+           std::int64_t(c.z() & 0x1FFFFF);
+  };
+  std::unordered_map<std::int64_t, int> cell;  // voxel → component (−1: unvisited)
+  for (const Vector3d& p : points) cell.emplace(key(p), -1);
+  int components = 0, best = -1;
+  std::size_t best_size = 0;
+  std::vector<std::int64_t> stack;
+  for (auto& [k, label] : cell) {
+    if (label >= 0) continue;
+    std::size_t size = 0;
+    label = components;
+    stack.assign(1, k);
+    while (!stack.empty()) {
+      const std::int64_t c = stack.back();
+      stack.pop_back();
+      ++size;
+      const int x = int((c >> 42) & 0x1FFFFF), y = int((c >> 21) & 0x1FFFFF), z = int(c & 0x1FFFFF);
+      for (int dx = -1; dx <= 1; ++dx) {
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dz = -1; dz <= 1; ++dz) {
+            const std::int64_t n = (std::int64_t((x + dx) & 0x1FFFFF) << 42) |
+                                   (std::int64_t((y + dy) & 0x1FFFFF) << 21) |
+                                   std::int64_t((z + dz) & 0x1FFFFF);
+            const auto it = cell.find(n);
+            if (it != cell.end() && it->second < 0) {
+              it->second = components;
+              stack.push_back(n);
+            }
+          }
+        }
+      }
+    }
+    if (size > best_size) {
+      best_size = size;
+      best = components;
+    }
+    ++components;
+  }
+  std::vector<Vector3d> out;
+  for (const Vector3d& p : points) {
+    if (cell.at(key(p)) == best) out.push_back(p);
+  }
+  return out;
+}
+
+TrackEntity FitEntity(const std::string& id, const std::vector<Vector3d>& all_points,
                       const Vector3d& camera) {
+  const std::vector<Vector3d> pooled = LargestCluster(all_points, 0.03);
   // Trim the 2 % tails of each coordinate (stray matches at the mask's edges).
   std::vector<double> xs, ys, zs;
   for (const Vector3d& p : pooled) {
@@ -510,10 +574,14 @@ TrackEntity FitEntity(const std::string& id, const std::vector<Vector3d>& pooled
 Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   CheckStereoOptions(o.stereo);
   SAKI_THROW_UNLESS(!o.object_id.empty(), "recover: no object id given");
-  SAKI_THROW_UNLESS(o.shape.size.allFinite() && (o.shape.kind == ObjectShape::Kind::kBox
-                                                     ? (o.shape.size.array() > 0).all()
-                                                     : o.shape.size[0] > 0 && o.shape.size[1] > 0),
-                    "recover: the object's shape needs positive sizes");
+  SAKI_THROW_UNLESS(
+      o.shape.size.allFinite() &&
+          (o.shape.kind == ObjectShape::Kind::kBox
+               ? (o.shape.size.array() > 0).all()
+               : o.shape.size[0] > 0 && o.shape.size[1] > 0 && o.shape.inner_radius >= 0 &&
+                     o.shape.inner_radius < o.shape.size[0] && o.shape.bottom_thickness >= 0 &&
+                     o.shape.bottom_thickness < o.shape.size[1]),
+      "recover: the object's shape needs positive sizes (and a wall inside its radius)");
   const auto known = std::find(demo.mask_ids.begin(), demo.mask_ids.end(), o.object_id);
   if (known == demo.mask_ids.end()) {
     std::string ids;
@@ -793,7 +861,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
       cv::erode(mask, mask, Disc(o.mask_erosion));
       const CameraPose& pose = demo.poses[static_cast<std::size_t>(k)];
       const std::vector<Vector3d> cloud =
-          Cloud(mask, demo.frames[k], pose.X_WC, cal, depth, &out.depth_seconds);
+          Cloud(mask, demo.frames[k], pose.X_WC, cal, depth, &out.depth_seconds, /*stride=*/2);
       pooled.insert(pooled.end(), cloud.begin(), cloud.end());
       camera += pose.X_WC.translation();
       ++used;

@@ -24,6 +24,10 @@ struct ObjectShape {
   Kind kind = Kind::kCylinder;
   /// cylinder: (radius, height, unused); box: full extents along the object axes [m]
   Eigen::Vector3d size = Eigen::Vector3d::Zero();
+  /// [m] cylinders: > 0 for a tube or an open vessel (its wall's inner radius)
+  double inner_radius = 0;
+  /// [m] a hollow cylinder's bottom (0: open at both ends, a roll of tape)
+  double bottom_thickness = 0;
 };
 
 struct RecoverOptions {
@@ -43,7 +47,7 @@ struct RecoverOptions {
   double max_fit_rms = 0.012;
   /// A frame whose points with depth cover less than this fraction of the object's largest
   /// unoccluded outline is not measured (a sliver behind a hand or a bin wall fits many poses)
-  double min_visible_fraction = 0.15;
+  double min_visible_fraction = 0.06;
   int entity_frames = 8;  ///< frames (spread over the demonstration) pooled per entity
 };
 

@@ -12,6 +12,7 @@
 #include <random>
 #include <sstream>
 
+#include "core/assets.h"
 #include "core/error.h"
 #include "core/format.h"
 #include "perception/demonstration.h"
@@ -20,6 +21,7 @@
 #include "sim/mjcf.h"
 #include "sim/renderer.h"
 #include "skill/demo_track.h"
+#include "skill/object_model.h"
 
 namespace saki::sim {
 namespace {
@@ -34,36 +36,36 @@ double MinJerk(double u) {
   return u * u * u * (10 + u * (-15 + 6 * u));
 }
 
-// The manipulated object as rendered: the bundled object models' dimensions (assets/objects),
-// with the tape as a ring and the cup open-topped.
+// The manipulated object as rendered, from its object model (assets/objects/<class>.object.json):
+// a hollow cylinder as a ring of wall segments (with a bottom for a vessel).
 TaskObject ManipulatedObject(const skill::DemoMotion& m) {
+  const skill::ObjectModel model =
+      skill::LoadObjectModel(core::AssetPath("objects/" + m.object_class + ".object.json"));
   TaskObject o;
   o.body = m.object_id;
   o.class_name = m.object_class;
   o.mocap = true;
   o.speckled = true;
-  if (m.object_class == "can") {
+  o.mass = 0.1;  // unused (mocap), but MuJoCo wants ring segments to have mass
+  o.geometry.size = model.size;
+  if (model.shape == skill::ShapeKind::kCylinder) {
     o.geometry.shape = scene::Shape::kCylinder;
-    o.geometry.size = Eigen::Vector2d(0.033, 0.122);
-    o.rgb = Vector3d(0.75, 0.15, 0.12);
-  } else if (m.object_class == "tape") {
-    o.geometry.shape = scene::Shape::kCylinder;
-    o.geometry.size = Eigen::Vector2d(0.05, 0.05);
-    o.ring_inner_radius = 0.035;
-    o.rgb = Vector3d(0.85, 0.7, 0.2);
-  } else if (m.object_class == "cup") {
-    o.geometry.shape = scene::Shape::kCylinder;
-    o.geometry.size = Eigen::Vector2d(0.04, 0.1);
-    o.ring_inner_radius = 0.035;
-    o.bottom = true;
-    o.rgb = Vector3d(0.2, 0.45, 0.8);
-  } else if (m.object_class == "eraser") {
+    if (model.hollow) {
+      o.ring_inner_radius = model.hollow->inner_radius;
+      o.bottom = model.hollow->bottom_thickness > 0;
+    }
+  } else if (model.shape == skill::ShapeKind::kBox) {
     o.geometry.shape = scene::Shape::kBox;
-    o.geometry.size = Vector3d(0.15, 0.05, 0.04);
-    o.rgb = Vector3d(0.2, 0.6, 0.3);
   } else {
-    throw Error("record-demo: no rendering for object class \"" + m.object_class + "\"");
+    throw Error("record-demo: no rendering for the shape of object class \"" + m.object_class +
+                "\"");
   }
+  const std::map<std::string, Vector3d> colours = {{"can", {0.75, 0.15, 0.12}},
+                                                   {"tape", {0.85, 0.7, 0.2}},
+                                                   {"cup", {0.2, 0.45, 0.8}},
+                                                   {"eraser", {0.2, 0.6, 0.3}}};
+  const auto it = colours.find(m.object_class);
+  o.rgb = it != colours.end() ? it->second : Vector3d(0.6, 0.3, 0.6);
   return o;
 }
 
@@ -105,11 +107,11 @@ Grip ChooseGrip(const skill::DemoMotion& m, const TaskObject& object, const Vect
     g_W = R_WO.col(2);
     up_W = R_WO.col(0);
     reach = 0.5 * object.geometry.size[2] + 0.012;
-  } else {  // from the side, across the line of sight
+  } else {  // from the side, the palm on the far side of the object (fingers wrap the near side)
     Vector3d view = X_WO.translation() - camera;
     view.z() = 0;
     view.normalize();
-    const double turn = std::uniform_real_distribution<>(1.6, 2.6)(rng) *
+    const double turn = std::uniform_real_distribution<>(0.5, 1.3)(rng) *
                         (std::uniform_real_distribution<>(0, 1)(rng) < 0.5 ? -1 : 1);
     g_W = Eigen::AngleAxisd(turn, Vector3d::UnitZ()) * view;
     up_W = R_WO.col(2);
@@ -144,8 +146,8 @@ void WriteHand(std::ostream& out, double object_radius) {
 }
 
 struct CameraPath {
-  Vector3d target, base;
-  Vector3d sway_a, sway_b;  // [m] amplitudes along the camera's right and up
+  Vector3d target = Vector3d::Zero(), base = Vector3d::Zero();
+  Vector3d sway_a = Vector3d::Zero(), sway_b = Vector3d::Zero();  // [m] along right and up
   double phase_a = 0, phase_b = 0;
   bool moving = true;
 
@@ -198,7 +200,9 @@ CameraPath PlaceCamera(const skill::DemoMotion& m, const RecordOptions& o, std::
   double azimuth;
   if (board) {
     const Vector3d n = board->pose.rotation().matrix().col(2);
-    azimuth = std::atan2(n.y(), n.x()) + U(-0.45, 0.45);
+    azimuth =
+        std::atan2(n.y(), n.x()) + (U(0, 1) < 0.5 ? 1 : -1) * U(0.6, 0.95);  // oblique: a hand
+    // pressing the eraser on the board hides its back from straight ahead
   } else {
     const Vector3d across = goal - interest.front();
     azimuth =
@@ -318,7 +322,10 @@ RecordSummary RecordDemo(const std::string& task, std::uint64_t seed, const fs::
 
   // --- the folder: new, empty, or an earlier recording (replaced whole, so no stale frame stays)
   if (fs::exists(dir) && !fs::is_empty(dir)) {
-    SAKI_THROW_UNLESS(fs::exists(dir / "scene.xml") && fs::exists(dir / "calibration.json"),
+    std::string first_line;
+    std::ifstream scene_in(dir / "scene.xml");
+    std::getline(scene_in >> std::ws, first_line);
+    SAKI_THROW_UNLESS(first_line.starts_with("<!-- saki record-demo"),
                       dir.string() +
                           " exists and is not a recording of record-demo; refusing to "
                           "write into it");

@@ -93,10 +93,17 @@ void WriteObject(std::ostream& out, const TaskObject& o) {
 
 void WriteObjectMaterial(std::ostream& out, const TaskObject& o) {
   const Eigen::Vector3d dark = 0.6 * o.rgb;
+  if (o.speckled) {
+    // A cube texture (each face textured on its own: a 2-D texture streaks along box sides and
+    // cylinder walls, which defeats stereo matching) with random speckles.
+    out << "    <texture name=\"" << o.body << "_tex\" type=\"cube\" builtin=\"checker\" rgb1=\""
+        << Vec(o.rgb) << "\" rgb2=\"" << Vec(dark) << "\" width=\"128\" height=\"128\" "
+        << "mark=\"random\" random=\"0.2\" markrgb=\"" << Vec(0.35 * o.rgb) << "\"/>\n"
+        << "    <material name=\"" << o.body << "_mat\" texture=\"" << o.body << "_tex\"/>\n";
+    return;
+  }
   out << "    <texture name=\"" << o.body << "_tex\" type=\"2d\" builtin=\"checker\" rgb1=\""
-      << Vec(o.rgb) << "\" rgb2=\"" << Vec(dark) << "\" width=\"64\" height=\"64\""
-      << (o.speckled ? " mark=\"random\" random=\"0.15\" markrgb=\"" + Vec(0.3 * o.rgb) + "\"" : "")
-      << "/>\n"
+      << Vec(o.rgb) << "\" rgb2=\"" << Vec(dark) << "\" width=\"64\" height=\"64\"/>\n"
       << "    <material name=\"" << o.body << "_mat\" texture=\"" << o.body
       << "_tex\" texrepeat=\"4 4\"/>\n";
 }

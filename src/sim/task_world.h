@@ -33,7 +33,7 @@ struct TaskObject {
   bool bottom = false;     ///< a ring with a bottom: an open-topped cup
   bool observable = true;  ///< false: the camera does not report it (the balls in a cup)
   bool mocap = false;      ///< moved kinematically (recordings), not by physics
-  bool speckled = false;   ///< random speckles over the checker (texture for stereo matching)
+  bool speckled = false;   ///< a speckled cube texture (for stereo matching in recordings)
 };
 
 /// A seeded task layout: where everything starts.

@@ -47,6 +47,17 @@ std::vector<Problem> CheckObjectModel(const ObjectModel& model) {
                             std::to_string(model.size.size()),
                         ""});
   }
+  if (model.hollow) {
+    if (model.shape != ShapeKind::kCylinder) {
+      problems.push_back({"", "/hollow", "only a cylinder can be hollow", ""});
+    } else if (model.size.size() == 2 && !(model.hollow->inner_radius < model.size[0])) {
+      problems.push_back({"", "/hollow/inner_radius", "must be smaller than the radius",
+                          std::to_string(model.hollow->inner_radius)});
+    } else if (model.size.size() == 2 && !(model.hollow->bottom_thickness < model.size[1])) {
+      problems.push_back({"", "/hollow/bottom_thickness", "must be smaller than the height",
+                          std::to_string(model.hollow->bottom_thickness)});
+    }
+  }
   std::set<std::string> names;
   for (std::size_t i = 0; i < model.grasps.size(); ++i) {
     if (!names.insert(model.grasps[i].name).second) {

@@ -31,12 +31,20 @@ struct ContactFace {
 /// Geometry and contact model of an object class (`assets/objects/<class>.object.json`): inputs to
 /// preparation, as in the paper ("compatible geometry and contact models are preparation inputs").
 /// The object frame has its origin at the centre of the shape; a cylinder's axis is z.
+/// A cylinder that is a tube (a roll of tape) or an open-topped vessel (a cup): its wall's inner
+/// radius and, for a vessel, its bottom's thickness (0: open at both ends).
+struct Hollow {
+  double inner_radius = 0;      ///< [m]
+  double bottom_thickness = 0;  ///< [m]
+};
+
 struct ObjectModel {
   std::string format;      ///< "saki.object.v1"
   std::string class_name;  ///< "can", "tape", "eraser", "cup"
   ShapeKind shape = ShapeKind::kBox;
   Eigen::VectorXd size;  ///< cylinder [radius, height], box [x, y, z] extents, sphere [radius]
   std::optional<Eigen::Vector3d> symmetry_axis;  ///< object-frame axis of rotational symmetry
+  std::optional<Hollow> hollow;                  ///< cylinders only: null for a solid one
   double mass = 0;                               ///< [kg]
   std::vector<Grasp> grasps;
   std::vector<ContactFace> contacts;

@@ -39,6 +39,18 @@ struct Fields<skill::ContactFace> {
 };
 
 template <>
+struct Fields<skill::Hollow> {
+  static constexpr const char* kName = "Hollow";
+  static constexpr const char* kDoc = "A tube or open-topped vessel: its wall and bottom.";
+  static void Describe(FieldTable<skill::Hollow>& f) {
+    f.Add("inner_radius", &skill::Hollow::inner_radius, "[m] inner radius of the wall",
+          Number{.min = 0, .min_exclusive = true});
+    f.Add("bottom_thickness", &skill::Hollow::bottom_thickness,
+          "[m] thickness of the bottom; 0 for a tube open at both ends", Number{.min = 0});
+  }
+};
+
+template <>
 struct Fields<skill::ObjectModel> {
   static constexpr const char* kName = "ObjectModel";
   static constexpr const char* kDoc =
@@ -53,6 +65,8 @@ struct Fields<skill::ObjectModel> {
           NumberList{.each = {.min = 0, .min_exclusive = true}, .min_items = 1, .max_items = 3});
     f.Add("symmetry_axis", &M::symmetry_axis, "object-frame axis of rotational symmetry, or null",
           Nullable<Vector3>{.value = {.unit = true}});
+    f.Add("hollow", &M::hollow, "cylinders: a tube or open vessel (wall, bottom); null if solid",
+          Nullable<Object>{});
     f.Add("mass", &M::mass, "[kg]", Number{.min = 0, .min_exclusive = true});
     f.Add("grasps", &M::grasps, "prepared grasps", Array<Object>{.min_items = 1});
     f.Add("contacts", &M::contacts, "contact faces (tools), possibly none");

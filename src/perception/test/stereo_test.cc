@@ -1,0 +1,242 @@
+#include "perception/stereo.h"
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "perception/demonstration.h"
+
+namespace saki::perception {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+fs::path TestDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("saki_perception_test_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+template <class F>
+std::string ErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(PfmTest, RoundTripKeepsValuesAndInvalidPixels) {
+  DisparityMap d(7, 5);
+  for (int v = 0; v < 5; ++v) {
+    for (int u = 0; u < 7; ++u) d.at(u, v) = (u + v) % 3 == 0 ? INFINITY : 0.25f * (u + 10 * v);
+  }
+  d.at(0, 1) = 0;  // non-positive disparities read back as invalid
+  const fs::path file = TestDir("pfm") / "d.pfm";
+  WritePfm(file, d);
+  const DisparityMap back = ReadPfm(file);
+  ASSERT_EQ(back.width, 7);
+  ASSERT_EQ(back.height, 5);
+  for (int v = 0; v < 5; ++v) {
+    for (int u = 0; u < 7; ++u) {
+      if (u == 0 && v == 1) {
+        EXPECT_FALSE(DisparityMap::Valid(back.at(u, v)));
+      } else if ((u + v) % 3 == 0) {
+        EXPECT_TRUE(std::isinf(back.at(u, v)));
+      } else {
+        EXPECT_EQ(back.at(u, v), d.at(u, v));
+      }
+    }
+  }
+}
+
+TEST(PfmTest, ReadsBigEndianBottomUpRows) {
+  const fs::path file = TestDir("pfm_be") / "be.pfm";
+  {
+    std::ofstream out(file, std::ios::binary);
+    out << "Pf\n2 2\n1.0\n";
+    // Rows bottom to top, big-endian: bottom row (1, 2), top row (3, 4).
+    for (float value : {1.0f, 2.0f, 3.0f, 4.0f}) {
+      std::uint32_t bits;
+      std::memcpy(&bits, &value, 4);
+      bits = __builtin_bswap32(bits);
+      out.write(reinterpret_cast<const char*>(&bits), 4);
+    }
+  }
+  const DisparityMap d = ReadPfm(file);
+  EXPECT_EQ(d.at(0, 0), 3.0f);
+  EXPECT_EQ(d.at(1, 0), 4.0f);
+  EXPECT_EQ(d.at(0, 1), 1.0f);
+  EXPECT_EQ(d.at(1, 1), 2.0f);
+}
+
+TEST(PfmTest, BadFilesNameTheProblem) {
+  const fs::path dir = TestDir("pfm_bad");
+  std::ofstream(dir / "colour.pfm") << "PF\n2 2\n-1\n";
+  EXPECT_THAT(ErrorOf([&] { ReadPfm(dir / "colour.pfm"); }), HasSubstr("not a single-channel PFM"));
+  std::ofstream(dir / "short.pfm") << "Pf\n4 4\n-1\nabc";
+  EXPECT_THAT(ErrorOf([&] { ReadPfm(dir / "short.pfm"); }), HasSubstr("file ends early"));
+  EXPECT_THAT(ErrorOf([&] { ReadPfm(dir / "none.pfm"); }), HasSubstr("cannot read"));
+}
+
+// A random-texture pair whose right image is the left one shifted by `shift` pixels.
+void WriteShiftedPair(const fs::path& dir, int shift) {
+  std::mt19937 rng(3);
+  cv::Mat texture(60, 200, CV_8U);
+  for (int v = 0; v < texture.rows; ++v) {
+    for (int u = 0; u < texture.cols; ++u) texture.at<std::uint8_t>(v, u) = rng() % 256;
+  }
+  cv::Mat left, right;
+  cv::resize(texture, left, cv::Size(400, 120), 0, 0, cv::INTER_LINEAR);
+  right = cv::Mat(left.size(), CV_8U);
+  for (int v = 0; v < left.rows; ++v) {
+    for (int u = 0; u < left.cols; ++u) {
+      right.at<std::uint8_t>(v, u) = left.at<std::uint8_t>(v, std::min(left.cols - 1, u + shift));
+    }
+  }
+  cv::imwrite((dir / "left.png").string(), left);
+  cv::imwrite((dir / "right.png").string(), right);
+}
+
+TEST(StereoTest, ConstantShiftIsRecoveredToAQuarterPixel) {
+  const fs::path dir = TestDir("shift");
+  WriteShiftedPair(dir, 23);
+  StereoOptions options;
+  options.num_disparities = 48;
+  const DisparityMap d = ComputeDisparity(dir / "left.png", dir / "right.png", options);
+  int valid = 0, checked = 0;
+  for (int v = 10; v < d.height - 10; ++v) {
+    // Every pixel whose match lies inside the right image (u ≥ 23), away from the borders.
+    for (int u = 30; u < d.width - 10; ++u) {
+      ++checked;
+      if (!DisparityMap::Valid(d.at(u, v))) continue;
+      ++valid;
+      EXPECT_NEAR(d.at(u, v), 23.0, 0.25) << "at (" << u << ", " << v << ")";
+    }
+  }
+  EXPECT_GT(valid, 0.95 * checked);
+}
+
+TEST(StereoTest, OptionsAndSizesAreChecked) {
+  const fs::path dir = TestDir("stereo_bad");
+  WriteShiftedPair(dir, 5);
+  StereoOptions o;
+  o.num_disparities = 40;
+  EXPECT_THAT(ErrorOf([&] { CheckStereoOptions(o); }), HasSubstr("multiple of 16 (found 40)"));
+  o = {};
+  o.block_size = 4;
+  EXPECT_THAT(ErrorOf([&] { CheckStereoOptions(o); }), HasSubstr("block_size must be odd"));
+  cv::imwrite((dir / "small.png").string(), cv::Mat(10, 10, CV_8U, cv::Scalar(7)));
+  EXPECT_THAT(ErrorOf([&] { ComputeDisparity(dir / "left.png", dir / "small.png"); }),
+              HasSubstr("small.png is 10x10"));
+  std::ofstream(dir / "text.png") << "not an image";
+  EXPECT_THAT(ErrorOf([&] { ComputeDisparity(dir / "left.png", dir / "text.png"); }),
+              HasSubstr("text.png: not an image OpenCV can read"));
+}
+
+TEST(DemonstrationTest, CalibrationChecksNameFieldAndValue) {
+  const fs::path dir = TestDir("calibration");
+  StereoCalibration c;
+  c.width = 640;
+  c.height = 480;
+  c.fx = c.fy = 500;
+  c.cx = 319.5;
+  c.cy = 239.5;
+  c.baseline = 0.12;
+  SaveStereoCalibration(dir / "ok.json", c);
+  const StereoCalibration back = LoadStereoCalibration(dir / "ok.json");
+  EXPECT_EQ(back.fx, 500);
+  EXPECT_EQ(back.baseline, 0.12);
+  EXPECT_FALSE(back.raw.has_value());
+  std::ofstream(dir / "bad.json")
+      << R"({"format": "saki.stereo_calibration.v1", "width": 640, "height": 480, "fx": -5,
+             "fy": 500, "cx": 900, "cy": 239.5, "baseline": 0.12, "rms_reprojection": 0,
+             "raw": null})";
+  const std::string e = ErrorOf([&] { LoadStereoCalibration(dir / "bad.json"); });
+  EXPECT_THAT(e, HasSubstr("bad.json: /fx"));
+  std::ofstream(dir / "cx.json")
+      << R"({"format": "saki.stereo_calibration.v1", "width": 640, "height": 480, "fx": 5,
+             "fy": 500, "cx": 900, "cy": 239.5, "baseline": 0.12, "rms_reprojection": 0,
+             "raw": null})";
+  EXPECT_THAT(ErrorOf([&] { LoadStereoCalibration(dir / "cx.json"); }),
+              HasSubstr("cx.json: /cx: principal point outside the image width (found 900)"));
+}
+
+TEST(DemonstrationTest, CameraPosesRoundTripAndRejectDisorder) {
+  const fs::path dir = TestDir("poses");
+  std::vector<CameraPose> poses;
+  for (int k = 0; k < 3; ++k) {
+    poses.push_back(
+        {k, 0.1 * k,
+         core::SE3(core::SO3::FromMatrix(
+                       Eigen::AngleAxisd(0.3 * k, Eigen::Vector3d::UnitY()).toRotationMatrix()),
+                   Eigen::Vector3d(k, 2, 3))});
+  }
+  WriteCameraPoses(dir / "p.jsonl", poses);
+  const std::vector<CameraPose> back = ReadCameraPoses(dir / "p.jsonl");
+  ASSERT_EQ(back.size(), 3u);
+  EXPECT_LT((back[2].X_WC.translation() - poses[2].X_WC.translation()).norm(), 1e-12);
+  EXPECT_LT((back[2].X_WC.rotation().matrix() - poses[2].X_WC.rotation().matrix()).norm(), 1e-9);
+  std::ofstream(dir / "bad.jsonl")
+      << R"({"frame": 0, "t": 0.0, "pose": {"position": [0, 0, 0], "orientation": [1, 0, 0, 0]}})"
+      << "\n"
+      << R"({"frame": 1, "t": 0.0, "pose": {"position": [0, 0, 0], "orientation": [1, 0, 0, 0]}})"
+      << "\n";
+  EXPECT_THAT(ErrorOf([&] { ReadCameraPoses(dir / "bad.jsonl"); }),
+              HasSubstr("bad.jsonl:2: time 0.000000 s does not follow 0.000000 s"));
+  std::ofstream(dir / "missing.jsonl") << R"({"frame": 0, "t": 0.0})"
+                                       << "\n";
+  EXPECT_THAT(ErrorOf([&] { ReadCameraPoses(dir / "missing.jsonl"); }),
+              HasSubstr("missing.jsonl:1"));
+}
+
+TEST(DemonstrationTest, FolderProblemsAreNamed) {
+  const fs::path dir = TestDir("folder");
+  EXPECT_THAT(ErrorOf([&] { OpenDemonstration(dir / "none"); }), HasSubstr("does not exist"));
+  EXPECT_THAT(ErrorOf([&] { OpenDemonstration(dir); }), HasSubstr("calibration.json is missing"));
+  StereoCalibration c;
+  c.width = 400;
+  c.height = 120;
+  c.fx = c.fy = 300;
+  c.cx = 199.5;
+  c.cy = 59.5;
+  c.baseline = 0.1;
+  SaveStereoCalibration(dir / "calibration.json", c);
+  WriteCameraPoses(dir / "camera_poses.jsonl", {{0, 0.0, core::SE3()}, {1, 0.1, core::SE3()}});
+  fs::create_directories(dir / "frames");
+  WriteShiftedPair(dir / "frames", 4);
+  fs::rename(dir / "frames" / "left.png", dir / "frames" / "000000_left.png");
+  fs::rename(dir / "frames" / "right.png", dir / "frames" / "000000_right.png");
+  fs::copy_file(dir / "frames" / "000000_left.png", dir / "frames" / "000001_left.png");
+  EXPECT_THAT(ErrorOf([&] { OpenDemonstration(dir); }),
+              HasSubstr("000001_right.png is missing (frame 000001 has a left image)"));
+  fs::copy_file(dir / "frames" / "000000_right.png", dir / "frames" / "000001_right.png");
+  EXPECT_THAT(ErrorOf([&] { OpenDemonstration(dir); }), HasSubstr("masks is missing"));
+  fs::create_directories(dir / "masks" / "can_0");
+  const Demonstration demo = OpenDemonstration(dir);
+  EXPECT_EQ(demo.frames, (std::vector<int>{0, 1}));
+  EXPECT_EQ(demo.mask_ids, (std::vector<std::string>{"can_0"}));
+  EXPECT_FALSE(demo.has_disparity);
+}
+
+TEST(DemonstrationTest, ClassOfIdDropsTheIndex) {
+  EXPECT_EQ(ClassOfId("bin_0"), "bin");
+  EXPECT_EQ(ClassOfId("paper_cup_12"), "paper_cup");
+  EXPECT_EQ(ClassOfId("cup"), "cup");
+  EXPECT_EQ(ClassOfId("cup_a"), "cup_a");
+  EXPECT_EQ(ClassOfId("_3"), "_3");
+}
+
+}  // namespace
+}  // namespace saki::perception

@@ -1,0 +1,142 @@
+#include "sim/demo_recording.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "perception/demonstration.h"
+#include "perception/recover.h"
+#include "perception/track.h"
+#include "sim/image.h"
+
+namespace saki::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+fs::path TestDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("saki_demo_recording_test_" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+TEST(DemoRecordingTest, FolderIsCompleteAndTheCalibrationProjectsTheObject) {
+  const fs::path dir = TestDir("small");
+  RecordOptions o;
+  o.width = 320;
+  o.height = 240;
+  o.rate = 5;
+  const RecordSummary s = RecordDemo("can_disposal", 2, dir, o);
+  const perception::Demonstration demo = perception::OpenDemonstration(dir);
+  EXPECT_EQ(static_cast<int>(demo.frames.size()), s.frames);
+  EXPECT_EQ(demo.mask_ids, (std::vector<std::string>{"bin_0", "can_0", "table_0"}));
+  EXPECT_TRUE(demo.has_hand_masks);
+  const perception::ObjectTrack truth = perception::LoadTrack(dir / "ground_truth.track.json");
+  ASSERT_EQ(truth.frames.size(), demo.frames.size());
+  // In every frame with a mask file, the true object centre projects into the mask's bounding
+  // box (grown by the mask noise): calibration, camera poses and masks agree.
+  int checked = 0;
+  for (std::size_t k = 0; k < demo.frames.size(); ++k) {
+    const fs::path file = demo.Mask("can_0", demo.frames[k]);
+    if (!fs::exists(file)) continue;
+    const PngContents png = ReadPng(file);
+    const Image<std::uint16_t>& m = png.grey16;
+    const RgbImage& rgb = png.rgb;
+    const int w = m.width > 0 ? m.width : rgb.width, h = m.width > 0 ? m.height : rgb.height;
+    int u0 = w, v0 = h, u1 = -1, v1 = -1;
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        const bool set = m.width > 0 ? m.at(u, v) != 0 : rgb.at(u, v) != 0;
+        if (!set) continue;
+        u0 = std::min(u0, u);
+        v0 = std::min(v0, v);
+        u1 = std::max(u1, u);
+        v1 = std::max(v1, v);
+      }
+    }
+    if (u1 < 0) continue;  // hidden (inside the bin)
+    const Eigen::Vector3d q = demo.poses[k].X_WC.Inverse() * truth.frames[k].position;
+    const double u = demo.calibration.fx * q.x() / q.z() + demo.calibration.cx;
+    const double v = demo.calibration.fy * q.y() / q.z() + demo.calibration.cy;
+    EXPECT_GE(u, u0 - 3) << "frame " << k;
+    EXPECT_LE(u, u1 + 3) << "frame " << k;
+    EXPECT_GE(v, v0 - 3) << "frame " << k;
+    EXPECT_LE(v, v1 + 3) << "frame " << k;
+    ++checked;
+  }
+  EXPECT_GT(checked, s.frames / 2);
+  // Recording again replaces the folder whole; a folder that is not a recording is refused.
+  o.rate = 4;
+  RecordDemo("can_disposal", 2, dir, o);
+  EXPECT_LT(perception::OpenDemonstration(dir).frames.size(), demo.frames.size());
+  const fs::path other = TestDir("other");
+  fs::create_directories(other);
+  std::ofstream(other / "notes.txt") << "keep me";
+  try {
+    RecordDemo("can_disposal", 2, other, o);
+    ADD_FAILURE() << "wrote into a folder that is not a recording";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("is not a recording of record-demo; refusing"));
+  }
+  EXPECT_TRUE(fs::exists(other / "notes.txt"));
+}
+
+perception::ObjectShape Shape(const std::string& cls) {
+  perception::ObjectShape s;
+  if (cls == "tape") {
+    s.size = Eigen::Vector3d(0.05, 0.05, 0);
+    s.inner_radius = 0.035;
+  } else {
+    s.size = Eigen::Vector3d(0.033, 0.122, 0);
+  }
+  return s;
+}
+
+// Records a demonstration at 640 × 480 and 10 Hz, recovers the object's track and checks it
+// against the ground truth: the accuracy bound on one seed per task in CI.
+void CheckRecovery(const std::string& task, std::uint64_t seed, const std::string& object,
+                   const std::string& entity) {
+  const fs::path dir = TestDir(task);
+  RecordOptions o;
+  o.rate = 10;
+  RecordDemo(task, seed, dir, o);
+  const perception::Demonstration demo = perception::OpenDemonstration(dir);
+  perception::RecoverOptions options;
+  options.object_id = object;
+  options.shape = Shape(perception::ClassOfId(object));
+  const perception::Recovery r = perception::Recover(demo, options);
+  const perception::ObjectTrack truth = perception::LoadTrack(dir / "ground_truth.track.json");
+  const perception::TrackErrors e = perception::CompareTracks(r.track, truth);
+  std::printf(
+      "%s seed %llu: %d measured frames of %zu, position RMSE %.1f mm, axis RMSE %.2f deg\n",
+      task.c_str(), static_cast<unsigned long long>(seed), e.frames, demo.frames.size(),
+      1e3 * e.position_rmse, e.axis_rmse_deg);
+  EXPECT_GE(e.frames, static_cast<int>(0.4 * demo.frames.size()));
+  EXPECT_LT(e.position_rmse, 0.01);
+  EXPECT_LT(e.axis_rmse_deg, 5.0);
+  EXPECT_EQ(e.observability_mismatches, 0);
+  for (const perception::TrackFrame& f : r.track.frames) {
+    EXPECT_EQ(f.measured, f.rotation == perception::RotationObserved::kAxis);
+    EXPECT_FALSE(f.orientation.has_value());  // a cylinder's spin stays unspecified
+  }
+  const Eigen::Vector3d got = r.track.entity(entity).pose.translation();
+  const Eigen::Vector3d want = truth.entity(entity).pose.translation();
+  EXPECT_LT((got - want).norm(), 0.03) << entity;
+  ASSERT_TRUE(r.transport.has_value());
+  EXPECT_LT(r.transport->first, r.transport->second);
+}
+
+TEST(DemoRecordingSlowTest, RecoveredTapeTrackWithinOneCentimetre) {
+  CheckRecovery("tape_placement", 1, "tape_0", "basket_0");
+}
+
+TEST(DemoRecordingSlowTest, RecoveredCanTrackWithinOneCentimetre) {
+  CheckRecovery("can_disposal", 1, "can_0", "bin_0");
+}
+
+}  // namespace
+}  // namespace saki::sim
