@@ -117,3 +117,23 @@ set_tests_properties(cli_log_plot PROPERTIES DEPENDS cli_run_s4_seed0)
 saki_cli_test(log_plot_missing 2 "LOG: File does not exist" log plot /nonexistent.jsonl -o x)
 saki_cli_test(eval_s4_one 0 "RESULT s4 prepared [01]/1 [(]" eval --suite s4 --trials 1 --seed 3
               -o ${PROJECT_BINARY_DIR}/test_out/eval_s4)
+
+# Perception: a small synthetic recording, its recovery, one pair's disparity, and errors.
+saki_cli_test(record_demo 0 "wrote cli_test/demo_pour: [0-9]+ frames 640x480 at 3 Hz, masks of cup_0"
+              record-demo --task pouring --seed 2 -o cli_test/demo_pour --rate 3)
+set_tests_properties(cli_record_demo PROPERTIES FIXTURES_SETUP demo_pour)
+saki_cli_test(recover 0 "wrote cli_test/cup.track.json: .*measured.*entity tray_0 +tray.*against"
+              recover cli_test/demo_pour --object cup_0 -o cli_test/cup.track.json
+              --truth cli_test/demo_pour/ground_truth.track.json --plots cli_test/cup_plots)
+set_tests_properties(cli_recover PROPERTIES FIXTURES_REQUIRED demo_pour)
+saki_cli_test(stereo 0 "wrote cli_test/d0.pfm: 640x480, [0-9.]+ % of pixels valid" stereo
+              cli_test/demo_pour/frames/000000_left.png cli_test/demo_pour/frames/000000_right.png
+              -o cli_test/d0.pfm)
+set_tests_properties(cli_stereo PROPERTIES FIXTURES_REQUIRED demo_pour)
+saki_cli_test(recover_unknown_object 1 "masks/nope_0 is missing .mask folders: cup_0, table_0, tray_0."
+              recover cli_test/demo_pour --object nope_0 --class cup -o cli_test/nope.track.json)
+set_tests_properties(cli_recover_unknown_object PROPERTIES FIXTURES_REQUIRED demo_pour)
+saki_cli_test(recover_missing_folder 1 "demonstration folder /nonexistent does not exist"
+              recover /nonexistent --object can_0 -o cli_test/x.track.json)
+saki_cli_test(record_demo_unknown_task 2 "--task: juggling not in" record-demo --task juggling
+              -o cli_test/x)

@@ -9,8 +9,10 @@
 #include "assembly/assembly.h"
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/json.h"
 #include "grounding/targets.h"
+#include "perception/demonstration.h"
 #include "perception/track.h"
 #include "robot/start_file.h"
 #include "scene/scene.h"
@@ -38,6 +40,13 @@ const std::vector<Format>& Formats() {
        [](const core::json::Document& doc) {
          const auto t = perception::ReadTrack(doc);
          return std::to_string(t.frames.size()) + " frames of " + t.object_id;
+       }},
+      {"stereo_calibration", "calibration.json", perception::kStereoCalibrationFormat,
+       perception::StereoCalibrationSchema,
+       [](const core::json::Document& doc) {
+         const auto c = perception::ReadStereoCalibration(doc);
+         return core::Format("stereo calibration %dx%d, baseline %.3f m", c.width, c.height,
+                             c.baseline);
        }},
       {"skill", ".skill.json", skill::kSkillFormat, skill::SkillAssetSchema,
        [](const core::json::Document& doc) {

@@ -68,8 +68,7 @@ struct Fields<perception::StereoCalibration> {
 namespace saki::perception {
 namespace fs = std::filesystem;
 
-StereoCalibration LoadStereoCalibration(const fs::path& file) {
-  const auto doc = core::json::Document::Load(file);
+StereoCalibration ReadStereoCalibration(const core::json::Document& doc) {
   StereoCalibration c = core::json::ReadRoot<StereoCalibration>(doc);
   if (doc.ok()) {
     if (c.cx < 0 || c.cx > c.width) {
@@ -79,6 +78,12 @@ StereoCalibration LoadStereoCalibration(const fs::path& file) {
       doc.AddProblem("/cy", "principal point outside the image height", core::Format("%g", c.cy));
     }
   }
+  return c;
+}
+
+StereoCalibration LoadStereoCalibration(const fs::path& file) {
+  const auto doc = core::json::Document::Load(file);
+  StereoCalibration c = ReadStereoCalibration(doc);
   doc.ThrowIfProblems();
   return c;
 }

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "core/json.h"
 #include "core/se3.h"
 
 /// The demonstration folder a user brings to `saki recover` (docs/perception.md):
@@ -59,6 +60,8 @@ inline constexpr const char* kStereoCalibrationFormat = "saki.stereo_calibration
 /// Reads and checks a calibration (sizes and focal lengths positive, principal point inside the
 /// image, baseline positive); throws core::json::FileError naming the file, field and value.
 StereoCalibration LoadStereoCalibration(const std::filesystem::path& file);
+/// As LoadStereoCalibration, from a parsed document, recording problems in it (does not throw).
+StereoCalibration ReadStereoCalibration(const core::json::Document& doc);
 void SaveStereoCalibration(const std::filesystem::path& file, const StereoCalibration& c);
 std::string StereoCalibrationSchema();
 

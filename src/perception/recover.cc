@@ -703,7 +703,11 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   // an axis, kTurn from the neighbours' mean axis), is dropped, and the test repeats. A frame
   // with fewer than two measured neighbours in its window is dropped too.
   {
-    constexpr double kJump = 0.02, kTurn = 0.4, kWindow = 0.25;
+    constexpr double kJump = 0.02, kTurn = 0.4;
+    // ±0.25 s, or 2.5 frame intervals for a slow recording
+    std::vector<double> steps;
+    for (std::size_t k = 1; k < frames.size(); ++k) steps.push_back(frames[k].t - frames[k - 1].t);
+    const double kWindow = std::max(0.25, 2.5 * Median(steps));
     auto deviation = [&](std::size_t k) {
       double st = 0, n = 0;
       Vector3d sp = Vector3d::Zero(), spt = Vector3d::Zero(), axis = Vector3d::Zero();
