@@ -189,7 +189,7 @@ void AddRecover(CLI::App& app) {
     perception::SaveTrack(o->out, r.track);
     int measured = 0;
     for (const perception::TrackFrame& f : r.track.frames) measured += f.measured ? 1 : 0;
-    const double total = r.depth_seconds + r.fit_seconds;
+    const double total = r.read_seconds + r.depth_seconds + r.fit_seconds;
     std::printf("wrote %s: %zu frames (%d measured, %zu bridged) from %zu, %zu entities\n",
                 o->out.c_str(), r.track.frames.size(), measured, r.track.frames.size() - measured,
                 demo.frames.size(), r.track.entities.size());
@@ -202,9 +202,14 @@ void AddRecover(CLI::App& app) {
     if (r.transport) {
       std::printf("  rigid transport %.2f-%.2f s\n", r.transport->first, r.transport->second);
     }
-    std::printf("  depth %s %.2f s, recovery %.2f s: %.1f frames/s\n",
-                demo.has_disparity && !o->built_in ? "(imported)" : "(SGBM)", r.depth_seconds,
-                r.fit_seconds, total > 0 ? double(demo.frames.size()) / total : 0.0);
+    std::printf(
+        "  reading images %.2f s, depth %s %.2f s, recovery %.2f s: %.1f frames/s (%.1f "
+        "without reading)\n",
+        r.read_seconds, demo.has_disparity && !o->built_in ? "(imported)" : "(SGBM)",
+        r.depth_seconds, r.fit_seconds, total > 0 ? double(demo.frames.size()) / total : 0.0,
+        r.depth_seconds + r.fit_seconds > 0
+            ? double(demo.frames.size()) / (r.depth_seconds + r.fit_seconds)
+            : 0.0);
     std::optional<perception::ObjectTrack> truth;
     if (!o->truth.empty()) {
       truth = perception::LoadTrack(o->truth);

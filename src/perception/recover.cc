@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <numeric>
 #include <unordered_map>
 
@@ -61,8 +62,9 @@ class DepthSource {
   }
   bool imported() const { return imported_; }
 
-  // Disparity over `roi` of frame `frame` (CV_32F, +inf invalid).
-  cv::Mat Disparity(int frame, const cv::Rect& roi) {
+  // Disparity over `roi` of frame `frame` (CV_32F, +inf invalid); the built-in stereo searches
+  // `range` when given (min, count), else the options' range.
+  cv::Mat Disparity(int frame, const cv::Rect& roi, std::optional<std::pair<int, int>> range = {}) {
     const StereoCalibration& c = demo_.calibration;
     if (imported_) {
       if (frame != cached_frame_) {
@@ -84,24 +86,62 @@ class DepthSource {
       return out;
     }
     if (frame != image_frame_) {
-      left_ = internal::ReadGrey(demo_.Left(frame));
-      right_ = internal::ReadGrey(demo_.Right(frame));
-      for (const auto& [image, file] :
-           {std::pair{&left_, demo_.Left(frame)}, std::pair{&right_, demo_.Right(frame)}}) {
-        SAKI_THROW_UNLESS(
-            image->cols == c.width && image->rows == c.height,
-            core::Format("%s is %dx%d, but calibration.json says %dx%d", file.string().c_str(),
-                         image->cols, image->rows, c.width, c.height));
+      const auto start = Clock::now();
+      Pair pair;
+      if (next_.valid() && next_frame_ == frame) {
+        pair = next_.get();  // rethrows a reading error
+      } else {
+        if (next_.valid()) next_.wait();
+        pair = ReadPair(frame);
       }
+      left_ = std::move(pair.left);
+      right_ = std::move(pair.right);
       image_frame_ = frame;
+      // Decode the following frame's images on another thread while this one is matched and
+      // fitted (decoding two PNGs costs more than the masked stereo and the fit together).
+      const auto it = std::upper_bound(demo_.frames.begin(), demo_.frames.end(), frame);
+      if (it != demo_.frames.end()) {
+        next_frame_ = *it;
+        next_ = std::async(std::launch::async, [this, f = *it] { return ReadPair(f); });
+      }
+      read_seconds_ += Seconds(start);
     }
-    return internal::DisparityInRegion(left_, right_, roi, o_.stereo);
+    StereoOptions stereo = o_.stereo;
+    if (range) {
+      stereo.min_disparity = range->first;
+      stereo.num_disparities = range->second;
+    }
+    return internal::DisparityInRegion(left_, right_, roi, stereo);
+  }
+
+  double read_seconds() const { return read_seconds_; }
+  ~DepthSource() {
+    if (next_.valid()) next_.wait();
   }
 
  private:
+  struct Pair {
+    cv::Mat left, right;
+  };
+  Pair ReadPair(int frame) const {
+    const StereoCalibration& c = demo_.calibration;
+    Pair p{internal::ReadGrey(demo_.Left(frame)), internal::ReadGrey(demo_.Right(frame))};
+    for (const auto& [image, file] :
+         {std::pair{&p.left, demo_.Left(frame)}, std::pair{&p.right, demo_.Right(frame)}}) {
+      SAKI_THROW_UNLESS(
+          image->cols == c.width && image->rows == c.height,
+          core::Format("%s is %dx%d, but calibration.json says %dx%d", file.string().c_str(),
+                       image->cols, image->rows, c.width, c.height));
+    }
+    return p;
+  }
+
   const Demonstration& demo_;
   const RecoverOptions& o_;
   bool imported_ = false;
+  std::future<Pair> next_;
+  int next_frame_ = -1;
+  double read_seconds_ = 0;
   DisparityMap cached_;
   int cached_frame_ = -1, image_frame_ = -1;
   cv::Mat left_, right_;
@@ -110,12 +150,12 @@ class DepthSource {
 // World points of the mask's pixels that have a valid disparity.
 std::vector<Vector3d> Cloud(const cv::Mat& mask, int frame, const core::SE3& X_WC,
                             const StereoCalibration& c, DepthSource& depth, double* seconds,
-                            int stride = 1) {
+                            int stride = 1, std::optional<std::pair<int, int>> range = {}) {
   const cv::Rect roi = cv::boundingRect(mask);
   std::vector<Vector3d> points;
   if (roi.empty()) return points;
   const auto start = Clock::now();
-  const cv::Mat d = depth.Disparity(frame, roi);
+  const cv::Mat d = depth.Disparity(frame, roi, range);
   *seconds += Seconds(start);
   const double fb = c.fx * c.baseline;
   for (int v = 0; v < roi.height; v += stride) {
@@ -602,6 +642,16 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   std::vector<bool> in_contact;
   std::optional<Pose> last;
   double last_t = -1e9;
+  // The built-in stereo searches ±kSearchMargin px around the object's last disparity (a
+  // quarter to half of the full range's work); the full range until the first fit.
+  std::optional<double> last_disparity;
+  auto SearchRange = [&](const std::optional<double>& d) -> std::optional<std::pair<int, int>> {
+    constexpr int kSearchMargin = 24;
+    if (!d || !o.adaptive_search) return std::nullopt;
+    const int lo = std::max(0, static_cast<int>(std::floor(*d)) - kSearchMargin);
+    const int count = std::min(o.stereo.num_disparities, 2 * kSearchMargin + 16);
+    return std::pair{lo, count};
+  };
   bool any_mask = false;
   for (std::size_t k = 0; k < demo.frames.size(); ++k) {
     const int frame = demo.frames[k];
@@ -635,8 +685,10 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
     in_contact.push_back(contact);
     if (report.why_not.empty()) {
       const Vector3d camera = pose.X_WC.translation();
-      std::vector<Vector3d> points = RemoveOutliers(
-          Cloud(mask, frame, pose.X_WC, cal, depth, &out.depth_seconds), camera, extent);
+      std::vector<Vector3d> points =
+          RemoveOutliers(Cloud(mask, frame, pose.X_WC, cal, depth, &out.depth_seconds, 1,
+                               SearchRange(last_disparity)),
+                         camera, extent);
       report.points = static_cast<int>(points.size());
       if (report.points < o.min_points) {
         report.why_not = core::Format("%d points with depth", report.points);
@@ -650,13 +702,15 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
         if (last && gap < 1.0) fit.SetRotationPrior(last->R, prior_turn);
         // From the previous estimate when it is recent, and from cold starts (which rescue a
         // frame after a wrong one); the lowest robust cost wins.
-        std::vector<Pose> starts = ColdStarts(o.shape, fit_points, camera);
-        if (recent) starts.insert(starts.begin(), *last);
         FitResult best;
         best.cost = 1e300;
-        for (const Pose& s : starts) {
-          const FitResult r = fit.Run(s);
-          if (r.cost < best.cost) best = r;
+        if (recent) best = fit.Run(*last);
+        // Cold starts too unless the warm start already fits closely (most frames of a track).
+        if (!recent || best.inlier_fraction < 0.85 || best.rms > 0.004) {
+          for (const Pose& s : ColdStarts(o.shape, fit_points, camera)) {
+            const FitResult r = fit.Run(s);
+            if (r.cost < best.cost) best = r;
+          }
         }
         // Refit to the inliers alone (boundary pixels of mixed depth pull even a robust fit).
         const std::vector<Vector3d> inliers = fit.Inliers(best.pose);
@@ -686,6 +740,8 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
           }
           tf.position = p.centre;
           tf.measured = true;
+          const double Z = (pose.X_WC.Inverse() * p.centre).z();
+          if (Z > 0) last_disparity = cal.fx * cal.baseline / Z;
           report.measured = true;
           last = p;
           last_t = pose.t;
@@ -754,6 +810,37 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
       out.frames[worst].measured = false;
       out.frames[worst].why_not = "disagrees with the neighbouring frames";
     }
+  }
+  // --- smoothing: each measured frame's cylinder axis becomes the mean of the sign-aligned axes
+  // of the measured frames within ±smoothing_window (and, if asked, its position the local
+  // straight-line fit, least squares in time: off by default, a hand's accelerations bend the
+  // path within 0.1 s more than the fit's noise).
+  if (o.smoothing_window > 0) {
+    std::vector<TrackFrame> smoothed = frames;
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      if (!frames[k].measured) continue;
+      double n = 0, st = 0, stt = 0;
+      Vector3d sp = Vector3d::Zero(), spt = Vector3d::Zero(), axis = Vector3d::Zero();
+      for (std::size_t j = 0; j < frames.size(); ++j) {
+        const double dt = frames[j].t - frames[k].t;
+        if (!frames[j].measured || std::abs(dt) > o.smoothing_window) continue;
+        n += 1;
+        st += dt;
+        stt += dt * dt;
+        sp += frames[j].position;
+        spt += frames[j].position * dt;
+        if (frames[j].axis && frames[k].axis && frames[k].rotation == RotationObserved::kAxis) {
+          axis += frames[j].axis->dot(*frames[k].axis) < 0 ? Vector3d(-*frames[j].axis)
+                                                           : *frames[j].axis;
+        }
+      }
+      const double det = n * stt - st * st;
+      if (n >= 3 && det > 1e-12 && o.smooth_positions) {
+        smoothed[k].position = (stt * sp - st * spt) / det;
+      }
+      if (n >= 3 && axis.norm() > 1e-9) smoothed[k].axis = axis.normalized();
+    }
+    frames = std::move(smoothed);
   }
   // --- rotation: continuous through the track (a cylinder's axis sign and a box's symmetric
   // turns are not observable), starting upright
@@ -874,7 +961,9 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
                                     ": no non-empty mask in the frames sampled for the entity");
     track.entities.push_back(FitEntity(id, pooled, camera / used));
   }
-  out.fit_seconds = Seconds(start) - out.depth_seconds;
+  out.read_seconds = depth.read_seconds();
+  out.depth_seconds -= out.read_seconds;
+  out.fit_seconds = Seconds(start) - out.depth_seconds - out.read_seconds;
   return out;
 }
 

@@ -38,6 +38,9 @@ struct RecoverOptions {
   /// Static entities to register (masks/<id>/); empty: every masks/ folder but the object's.
   std::vector<std::string> entity_ids;
   bool use_imported_disparity = true;  ///< use disparity/ when the folder has it
+  /// After the first measured frame the built-in stereo searches 64 disparities around the
+  /// object's last disparity instead of the whole range (false: always the whole range)
+  bool adaptive_search = true;
   int mask_erosion = 2;      ///< [px] object masks shrink by this (boundary pixels mix depths)
   int hand_margin = 5;       ///< [px] hand masks grow by this before they are removed (stereo
                              ///< carries the nearer hand's depth a few pixels onto the object)
@@ -48,7 +51,10 @@ struct RecoverOptions {
   /// A frame whose points with depth cover less than this fraction of the object's largest
   /// unoccluded outline is not measured (a sliver behind a hand or a bin wall fits many poses)
   double min_visible_fraction = 0.06;
-  int entity_frames = 8;  ///< frames (spread over the demonstration) pooled per entity
+  /// [s] measured cylinder axes are averaged over ±this (0: raw per-frame fits)
+  double smoothing_window = 0.1;
+  bool smooth_positions = false;  ///< positions too (a local straight-line fit over the window)
+  int entity_frames = 8;          ///< frames (spread over the demonstration) pooled per entity
 };
 
 /// What happened in one frame.
@@ -69,8 +75,9 @@ struct Recovery {
   /// kMovedDistance (1 cm) in the hand to the last frame before the hand lets go (hand masks
   /// needed for the end; without them, to the last measured frame).
   std::optional<std::pair<double, double>> transport;
-  double depth_seconds = 0;  ///< wall time in stereo matching (or disparity reading)
-  double fit_seconds = 0;    ///< wall time in everything else
+  double read_seconds = 0;   ///< wall time waiting for image files to decode
+  double depth_seconds = 0;  ///< wall time in stereo matching (or reading imported disparity)
+  double fit_seconds = 0;    ///< wall time in everything else (masks, clouds, fits, entities)
 };
 
 /// Recovers the object's track. Frames without a usable observation are bridged linearly and
