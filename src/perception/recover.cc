@@ -700,17 +700,15 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
         const bool recent = last && gap < 0.25;
         const double prior_turn = kPriorTurn + 0.6 * gap;
         if (last && gap < 1.0) fit.SetRotationPrior(last->R, prior_turn);
-        // From the previous estimate when it is recent, and from cold starts (which rescue a
-        // frame after a wrong one); the lowest robust cost wins.
+        // From the previous estimate when it is recent, and always from cold starts too (a
+        // warm start can sit in a close-fitting wrong minimum: a ring shifted by its wall, or
+        // a fit gone wrong in the frame before); the lowest robust cost wins.
         FitResult best;
         best.cost = 1e300;
         if (recent) best = fit.Run(*last);
-        // Cold starts too unless the warm start already fits closely (most frames of a track).
-        if (!recent || best.inlier_fraction < 0.85 || best.rms > 0.004) {
-          for (const Pose& s : ColdStarts(o.shape, fit_points, camera)) {
-            const FitResult r = fit.Run(s);
-            if (r.cost < best.cost) best = r;
-          }
+        for (const Pose& cold : ColdStarts(o.shape, fit_points, camera)) {
+          const FitResult r = fit.Run(cold);
+          if (r.cost < best.cost) best = r;
         }
         // Refit to the inliers alone (boundary pixels of mixed depth pull even a robust fit).
         const std::vector<Vector3d> inliers = fit.Inliers(best.pose);
