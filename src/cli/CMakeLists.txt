@@ -137,3 +137,18 @@ saki_cli_test(recover_missing_folder 1 "demonstration folder /nonexistent does n
               recover /nonexistent --object can_0 -o cli_test/x.track.json)
 saki_cli_test(record_demo_unknown_task 2 "--task: juggling not in" record-demo --task juggling
               -o cli_test/x)
+saki_cli_test(record_calibration 0 "wrote 8 chessboard pairs" record-calibration
+              -o cli_test/calib --pairs 8 --seed 1)
+set_tests_properties(cli_record_calibration PROPERTIES FIXTURES_SETUP calib_pairs)
+saki_cli_test(calibrate 0 "wrote cli_test/calib.json: 8 of 8 pairs used, RMS reprojection error 0[.][0-9]+ px.*baseline 0[.]1[12]"
+              calibrate --left cli_test/calib/left_*.png --right cli_test/calib/right_*.png
+              --board 9x6 --square 0.03 -o cli_test/calib.json)
+set_tests_properties(cli_calibrate PROPERTIES FIXTURES_REQUIRED calib_pairs FIXTURES_SETUP calib_file)
+saki_cli_test(rectify 0 "wrote 8 rectified pairs to cli_test/rectified" rectify cli_test/calib.json
+              --left cli_test/calib/left_*.png --right cli_test/calib/right_*.png -o cli_test/rectified)
+set_tests_properties(cli_rectify PROPERTIES FIXTURES_REQUIRED "calib_pairs;calib_file")
+saki_cli_test(calibrate_bad_board 1 "--board: expected COLSxROWS inner corners, e.g. 9x6 .found .9by6.."
+              calibrate --left x --right y --board 9by6 --square 0.03 -o cli_test/x.json)
+saki_cli_test(calibrate_no_files 1 "no file matches ./nonexistent/L[*].png." calibrate
+              --left /nonexistent/L*.png --right /nonexistent/R*.png --board 9x6 --square 0.03
+              -o cli_test/x.json)

@@ -8,7 +8,9 @@
 #include "cli/commands.h"
 #include "core/assets.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/svg.h"
+#include "perception/calibration.h"
 #include "perception/demonstration.h"
 #include "perception/recover.h"
 #include "perception/stereo.h"
@@ -253,9 +255,115 @@ void AddStereo(CLI::App& app) {
   });
 }
 
+// "9x6" → (9, 6); throws a usage-style saki::Error otherwise.
+std::pair<int, int> ParseBoard(const std::string& text) {
+  int c = 0, r = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &c, &x, &r, &extra) != 3 || (x != 'x' && x != 'X') ||
+      c < 2 || r < 2) {
+    throw Error("--board: expected COLSxROWS inner corners, e.g. 9x6 (found \"" + text + "\")");
+  }
+  return {c, r};
+}
+
+void AddCalibrate(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand(
+      "calibrate",
+      "Stereo calibration and rectification from chessboard image pairs (OpenCV calib3d)");
+  struct Options {
+    std::string left, right, board, out;
+    double square = 0;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("--left", o->left, "Left images: a file pattern, quoted (e.g. 'L*.png')")
+      ->required();
+  cmd->add_option("--right", o->right, "Right images: a pattern; paired with --left in order")
+      ->required();
+  cmd->add_option("--board", o->board, "Inner corners COLSxROWS, e.g. 9x6")->required();
+  cmd->add_option("--square", o->square, "Square size [m]")->required();
+  cmd->add_option("-o,--output", o->out, "calibration.json to write")->required();
+  cmd->callback([o] {
+    const auto [columns, rows] = ParseBoard(o->board);
+    const auto left = perception::MatchFiles(o->left), right = perception::MatchFiles(o->right);
+    const perception::StereoCalibrationResult r =
+        perception::CalibrateStereo(left, right, {columns, rows, o->square});
+    perception::SaveStereoCalibration(o->out, r.calibration);
+    for (const std::string& why : r.skipped) std::printf("skipped %s\n", why.c_str());
+    const perception::StereoCalibration& c = r.calibration;
+    std::printf(
+        "wrote %s: %zu of %zu pairs used, RMS reprojection error %.3f px; rectified %dx%d, "
+        "fx %.2f fy %.2f cx %.2f cy %.2f px, baseline %.4f m\n",
+        o->out.c_str(), r.used.size(), left.size(), r.rms, c.width, c.height, c.fx, c.fy, c.cx,
+        c.cy, c.baseline);
+  });
+}
+
+void AddRectify(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand(
+      "rectify", "Map raw stereo frames into the rectified images a calibration describes");
+  struct Options {
+    std::string calibration, left, right, out;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("CALIBRATION", o->calibration, "calibration.json from saki calibrate")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--left", o->left, "Raw left frames: a pattern, quoted")->required();
+  cmd->add_option("--right", o->right, "Raw right frames: a pattern, paired in order")->required();
+  cmd->add_option("-o,--output", o->out, "Folder: writes NNNNNN_left.png and NNNNNN_right.png")
+      ->required();
+  cmd->callback([o] {
+    const perception::StereoCalibration c = perception::LoadStereoCalibration(o->calibration);
+    const auto left = perception::MatchFiles(o->left), right = perception::MatchFiles(o->right);
+    SAKI_THROW_UNLESS(
+        left.size() == right.size(),
+        core::Format("rectify: %zu left frames but %zu right frames", left.size(), right.size()));
+    for (std::size_t i = 0; i < left.size(); ++i) {
+      const std::string stem = perception::FrameStem(static_cast<int>(i));
+      perception::RectifyPair(c, left[i], right[i], fs::path(o->out) / (stem + "_left.png"),
+                              fs::path(o->out) / (stem + "_right.png"));
+    }
+    std::printf("wrote %zu rectified pairs to %s\n", left.size(), o->out.c_str());
+  });
+}
+
+void AddRecordCalibration(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand(
+      "record-calibration",
+      "Render chessboard pairs seen by record-demo's stereo camera (for saki calibrate)");
+  struct Options {
+    std::string out, board = "9x6";
+    double square = 0.03;
+    int pairs = 12;
+    std::uint64_t seed = 0;
+    sim::RecordOptions record;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("-o,--output", o->out, "Folder to write")->required();
+  cmd->add_option("--board", o->board, "Inner corners COLSxROWS")->capture_default_str();
+  cmd->add_option("--square", o->square, "Square size [m]")->capture_default_str();
+  cmd->add_option("--pairs", o->pairs, "Number of views")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
+  cmd->add_option("--width", o->record.width, "Image width [px]")->capture_default_str();
+  cmd->add_option("--height", o->record.height, "Image height [px]")->capture_default_str();
+  cmd->add_option("--baseline", o->record.baseline, "Stereo baseline [m]")->capture_default_str();
+  cmd->callback([o] {
+    const auto [columns, rows] = ParseBoard(o->board);
+    const int n =
+        sim::RecordCalibrationPairs(o->out, o->seed, columns, rows, o->square, o->pairs, o->record);
+    std::printf(
+        "wrote %d chessboard pairs (%dx%d inner corners, %.3f m squares) to %s, and the "
+        "true calibration to true_calibration.json\n",
+        n, columns, rows, o->square, o->out.c_str());
+  });
+}
+
 }  // namespace
 
 void AddPerceptionCommands(CLI::App& app) {
+  AddCalibrate(app);
+  AddRectify(app);
+  AddRecordCalibration(app);
   AddRecordDemo(app);
   AddRecover(app);
   AddStereo(app);

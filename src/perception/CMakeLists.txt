@@ -1,7 +1,7 @@
 # OpenCV stays private: no perception header includes it, so skill and the planners that read an
 # ObjectTrack never compile against it.
 saki_add_module(perception
-  SOURCES demonstration.cc recover.cc stereo.cc track.cc
+  SOURCES calibration.cc demonstration.cc recover.cc stereo.cc track.cc
   PUBLIC_DEPS saki::core
   PRIVATE_DEPS saki_opencv_core saki_opencv_imgproc saki_opencv_imgcodecs saki_opencv_calib3d)
 

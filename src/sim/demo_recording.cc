@@ -295,10 +295,7 @@ void AddNoise(RgbImage* image, double sigma, std::mt19937_64& rng) {
   }
 }
 
-}  // namespace
-
-RecordSummary RecordDemo(const std::string& task, std::uint64_t seed, const fs::path& dir,
-                         const RecordOptions& o) {
+void CheckOptions(const RecordOptions& o) {
   SAKI_THROW_UNLESS(
       o.width >= 64 && o.height >= 48 && o.width <= 4096 && o.height <= 4096,
       core::Format("record-demo: image size %dx%d outside 64x48 to 4096x4096", o.width, o.height));
@@ -310,6 +307,102 @@ RecordSummary RecordDemo(const std::string& task, std::uint64_t seed, const fs::
                     core::Format("record-demo: baseline %g m outside (0.01, 1)", o.baseline));
   SAKI_THROW_UNLESS(o.mask_drop_rate >= 0 && o.mask_drop_rate < 0.5 && o.pixel_noise >= 0,
                     "record-demo: mask drop rate must be in [0, 0.5) and pixel noise >= 0");
+}
+
+// MuJoCo's cameras are ideal pinholes with square pixels, the principal point at the centre.
+perception::StereoCalibration TrueCalibration(const RecordOptions& o) {
+  perception::StereoCalibration cal;
+  cal.format = perception::kStereoCalibrationFormat;
+  cal.width = o.width;
+  cal.height = o.height;
+  cal.fy = 0.5 * o.height / std::tan(0.5 * o.fovy_deg * kPi / 180);
+  cal.fx = cal.fy;
+  cal.cx = 0.5 * o.width - 0.5;
+  cal.cy = 0.5 * o.height - 0.5;
+  cal.baseline = o.baseline;
+  return cal;
+}
+
+struct ModelDeleter {
+  void operator()(mjModel* m) const { mj_deleteModel(m); }
+  void operator()(mjData* d) const { mj_deleteData(d); }
+};
+
+}  // namespace
+
+int RecordCalibrationPairs(const fs::path& dir, std::uint64_t seed, int columns, int rows,
+                           double square, int pairs, const RecordOptions& o) {
+  CheckOptions(o);
+  SAKI_THROW_UNLESS(columns >= 2 && rows >= 2 && square > 0 && pairs > 0,
+                    "record-calibration: the board needs >= 2 x 2 inner corners, a positive "
+                    "square size and at least one pair");
+  fs::create_directories(dir);
+  std::ostringstream xml;
+  xml << "<!-- saki record-calibration: written by sim::RecordCalibrationPairs -->\n"
+      << "<mujoco model=\"calibration\">\n  <visual><global offwidth=\"" << o.width
+      << "\" offheight=\"" << o.height << "\"/><headlight ambient=\"0.6 0.6 0.6\" "
+      << "diffuse=\"0.4 0.4 0.4\"/></visual>\n  <worldbody>\n"
+      << "    <geom type=\"plane\" size=\"20 20 0.1\" pos=\"0 0 -4\" rgba=\"0.4 0.4 0.45 1\"/>\n"
+      << "    <body name=\"board\" mocap=\"true\">\n"
+      << "      <geom type=\"box\" size=\"" << 0.5 * (columns + 3) * square << " "
+      << 0.5 * (rows + 3) * square << " 0.002\" pos=\"0 0 -0.003\" rgba=\"0.95 0.95 0.95 1\"/>\n";
+  for (int i = 0; i <= columns; ++i) {
+    for (int j = 0; j <= rows; ++j) {
+      if ((i + j) % 2) continue;  // white: the backing shows through
+      xml << "      <geom type=\"box\" size=\"" << 0.5 * square << " " << 0.5 * square
+          << " 0.001\" pos=\"" << (i - 0.5 * columns) * square << " " << (j - 0.5 * rows) * square
+          << " 0\" rgba=\"0.05 0.05 0.05 1\"/>\n";
+    }
+  }
+  xml << "    </body>\n    <body name=\"stereo_rig\" mocap=\"true\">\n"
+      << "      <camera name=\"left\" pos=\"0 0 0\" fovy=\"" << o.fovy_deg << "\"/>\n"
+      << "      <camera name=\"right\" pos=\"" << o.baseline << " 0 0\" fovy=\"" << o.fovy_deg
+      << "\"/>\n    </body>\n  </worldbody>\n</mujoco>\n";
+  const fs::path scene_file = dir / "calibration_scene.xml";
+  std::ofstream(scene_file) << xml.str();
+  char error[1000] = "";
+  std::unique_ptr<mjModel, ModelDeleter> model(
+      mj_loadXML(scene_file.string().c_str(), nullptr, error, sizeof(error)));
+  SAKI_THROW_UNLESS(model,
+                    "record-calibration: MuJoCo rejected " + scene_file.string() + ": " + error);
+  mjModel* m = model.get();
+  std::unique_ptr<mjData, ModelDeleter> data(mj_makeData(m));
+  const int board = mj_name2id(m, mjOBJ_BODY, "board");
+  const int rig = mj_name2id(m, mjOBJ_BODY, "stereo_rig");
+  const int left_cam = mj_name2id(m, mjOBJ_CAMERA, "left");
+  const int right_cam = mj_name2id(m, mjOBJ_CAMERA, "right");
+  // The rig at the origin in MuJoCo's camera axes: looking along −z, y up.
+  SetMocap(m, data.get(), rig, core::SE3());
+  std::mt19937_64 rng(seed * 7001 + 5);
+  auto U = [&](double a, double b) { return std::uniform_real_distribution<>(a, b)(rng); };
+  Renderer renderer(m, o.width, o.height);
+  RgbImage left, right;
+  const double tan_y = std::tan(0.5 * o.fovy_deg * kPi / 180), tan_x = tan_y * o.width / o.height;
+  for (int k = 0; k < pairs; ++k) {
+    // In front of the pair, within the middle of both views, facing the cameras within ±35°.
+    const double depth = U(0.5, 1.1);
+    const Vector3d centre(0.5 * o.baseline + U(-0.35, 0.35) * tan_x * depth,
+                          U(-0.35, 0.35) * tan_y * depth, -depth);
+    const Matrix3d R = (Eigen::AngleAxisd(U(-0.6, 0.6), Vector3d::UnitX()) *
+                        Eigen::AngleAxisd(U(-0.6, 0.6), Vector3d::UnitY()) *
+                        Eigen::AngleAxisd(U(-0.4, 0.4), Vector3d::UnitZ()))
+                           .toRotationMatrix();
+    SetMocap(m, data.get(), board, core::SE3(core::SO3::FromMatrix(R), centre));
+    mj_forward(m, data.get());
+    renderer.Render(data.get(), left_cam, &left, nullptr, nullptr);
+    renderer.Render(data.get(), right_cam, &right, nullptr, nullptr);
+    AddNoise(&left, o.pixel_noise, rng);
+    AddNoise(&right, o.pixel_noise, rng);
+    WritePng(dir / core::Format("left_%02d.png", k), left);
+    WritePng(dir / core::Format("right_%02d.png", k), right);
+  }
+  perception::SaveStereoCalibration(dir / "true_calibration.json", TrueCalibration(o));
+  return pairs;
+}
+
+RecordSummary RecordDemo(const std::string& task, std::uint64_t seed, const fs::path& dir,
+                         const RecordOptions& o) {
+  CheckOptions(o);
   const auto wall_start = std::chrono::steady_clock::now();
   const skill::DemoMotion motion = skill::GenerateDemoMotion(task, seed);
   std::mt19937_64 rng(seed * 104729 + 17);
@@ -394,17 +487,7 @@ RecordSummary RecordDemo(const std::string& task, std::uint64_t seed, const fs::
   for (const TaskObject& s : statics)
     masked.push_back({s.body, mj_name2id(m, mjOBJ_BODY, s.body.c_str())});
 
-  // --- calibration: MuJoCo's cameras are ideal pinholes with square pixels
-  perception::StereoCalibration cal;
-  cal.format = perception::kStereoCalibrationFormat;
-  cal.width = o.width;
-  cal.height = o.height;
-  cal.fy = 0.5 * o.height / std::tan(0.5 * o.fovy_deg * kPi / 180);
-  cal.fx = cal.fy;
-  cal.cx = 0.5 * o.width - 0.5;
-  cal.cy = 0.5 * o.height - 0.5;
-  cal.baseline = o.baseline;
-  perception::SaveStereoCalibration(dir / "calibration.json", cal);
+  perception::SaveStereoCalibration(dir / "calibration.json", TrueCalibration(o));
 
   // --- the hand's path: reach, carry, let go and withdraw
   const double reach_end = std::max(0.05, motion.truth.attach - 0.2);

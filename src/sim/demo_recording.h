@@ -41,4 +41,12 @@ struct RecordSummary {
 RecordSummary RecordDemo(const std::string& task, std::uint64_t seed,
                          const std::filesystem::path& dir, const RecordOptions& options = {});
 
+/// Renders `pairs` stereo views of a chessboard (columns × rows inner corners, `square` metres)
+/// at seeded poses 0.5–1.1 m in front of the same stereo pair as RecordDemo (size, field of view,
+/// baseline from `options`), for `saki calibrate`: `dir/left_NN.png`, `dir/right_NN.png`, and the
+/// camera's true rectified calibration in `dir/true_calibration.json` (MuJoCo's cameras are
+/// ideal pinholes). Returns the number of pairs written.
+int RecordCalibrationPairs(const std::filesystem::path& dir, std::uint64_t seed, int columns,
+                           int rows, double square, int pairs, const RecordOptions& options = {});
+
 }  // namespace saki::sim

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "perception/calibration.h"
 #include "perception/demonstration.h"
 #include "perception/recover.h"
 #include "perception/track.h"
@@ -136,6 +137,65 @@ TEST(DemoRecordingSlowTest, RecoveredTapeTrackWithinOneCentimetre) {
 
 TEST(DemoRecordingSlowTest, RecoveredCanTrackWithinOneCentimetre) {
   CheckRecovery("can_disposal", 1, "can_0", "bin_0");
+}
+
+}  // namespace
+}  // namespace saki::sim
+
+namespace saki::sim {
+namespace {
+
+TEST(CalibrationSlowTest, RenderedChessboardsGiveTheTrueCamera) {
+  const fs::path dir = TestDir("calibration");
+  RecordOptions o;
+  RecordCalibrationPairs(dir, 3, 9, 6, 0.03, 10, o);
+  // A pair without a board is skipped and listed.
+  RgbImage blank(o.width, o.height, 3);
+  std::fill(blank.data.begin(), blank.data.end(), 128);
+  WritePng(dir / "left_99.png", blank);
+  WritePng(dir / "right_99.png", blank);
+  const auto left = perception::MatchFiles((dir / "left_*.png").string());
+  const auto right = perception::MatchFiles((dir / "right_*.png").string());
+  const perception::StereoCalibrationResult r =
+      perception::CalibrateStereo(left, right, {9, 6, 0.03});
+  const perception::StereoCalibration truth =
+      perception::LoadStereoCalibration(dir / "true_calibration.json");
+  std::printf("calibration: %zu pairs used, RMS %.3f px, fx %.2f (true %.2f), baseline %.4f m\n",
+              r.used.size(), r.rms, r.calibration.raw->left_matrix[0], truth.fx,
+              r.calibration.baseline);
+  ASSERT_EQ(r.skipped.size(), 1u);
+  EXPECT_THAT(r.skipped[0], HasSubstr("left_99.png: board not found"));
+  EXPECT_LT(r.rms, 0.5);
+  const Eigen::VectorXd& K = r.calibration.raw->left_matrix;
+  EXPECT_NEAR(K[0], truth.fx, 0.01 * truth.fx);
+  EXPECT_NEAR(K[4], truth.fy, 0.01 * truth.fy);
+  EXPECT_NEAR(K[2], truth.cx, 4.0);
+  EXPECT_NEAR(K[5], truth.cy, 4.0);
+  EXPECT_NEAR(r.calibration.baseline, truth.baseline, 0.01 * truth.baseline);
+  // Rectified, the board's corners lie on the same rows in both images.
+  perception::SaveStereoCalibration(dir / "calibration.json", r.calibration);
+  perception::RectifyPair(r.calibration, left[0], right[0], dir / "rect_left.png",
+                          dir / "rect_right.png");
+  const auto lc = perception::FindChessboard(dir / "rect_left.png", {9, 6, 0.03});
+  const auto rc = perception::FindChessboard(dir / "rect_right.png", {9, 6, 0.03});
+  ASSERT_EQ(lc.size(), 54u);
+  ASSERT_EQ(rc.size(), 54u);
+  double worst_row = 0, mean_disparity = 0;
+  for (std::size_t i = 0; i < lc.size(); ++i) {
+    worst_row = std::max(worst_row, std::abs(lc[i].y() - rc[i].y()));
+    mean_disparity += (lc[i].x() - rc[i].x()) / double(lc.size());
+  }
+  std::printf("rectified pair: worst row difference %.3f px, mean disparity %.1f px\n", worst_row,
+              mean_disparity);
+  EXPECT_LT(worst_row, 0.75);
+  EXPECT_GT(mean_disparity, 0);
+  // Swapped cameras are named as such.
+  try {
+    perception::CalibrateStereo(right, left, {9, 6, 0.03});
+    ADD_FAILURE() << "swapped images calibrated";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("are the left and right images swapped?"));
+  }
 }
 
 }  // namespace
