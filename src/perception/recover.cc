@@ -26,9 +26,11 @@ using Clock = std::chrono::steady_clock;
 constexpr double kMovedDistance = 0.01;   // [m] moved from rest: in the hand (as skill/)
 constexpr double kRobustScale = 0.004;    // [m] Cauchy scale of the shape fit
 constexpr double kInlierDistance = 0.01;  // [m] a point this close to the fitted surface fits
-constexpr double kPlateThickness = 0.02;
-constexpr double kPriorTurn = 0.3;  // [rad] scale of the previous frame's rotation prior  // [m] a
-                                    // board's thickness (its back is never seen)
+constexpr double kPlateThickness = 0.02;  // [m] a board's thickness (its back is never seen)
+// [rad] scale of the previous frame's rotation prior, and its growth per second of gap
+constexpr double kPriorTurn = 0.15, kPriorTurnRate = 0.3;
+// A fit whose silhouette covers more than this fraction of background seen behind it is wrong.
+constexpr double kMaxContradiction = 0.1;
 
 double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
@@ -147,27 +149,34 @@ class DepthSource {
   cv::Mat left_, right_;
 };
 
-// World points of the mask's pixels that have a valid disparity.
-std::vector<Vector3d> Cloud(const cv::Mat& mask, int frame, const core::SE3& X_WC,
-                            const StereoCalibration& c, DepthSource& depth, double* seconds,
-                            int stride = 1, std::optional<std::pair<int, int>> range = {}) {
-  const cv::Rect roi = cv::boundingRect(mask);
+// World points of the mask's pixels inside `roi` that have a valid disparity in `d` (the
+// disparity over `roi`), every `stride`-th pixel along both axes.
+std::vector<Vector3d> CloudFromDisparity(const cv::Mat& mask, const cv::Mat& d, const cv::Rect& roi,
+                                         const core::SE3& X_WC, const StereoCalibration& c,
+                                         int stride = 1) {
   std::vector<Vector3d> points;
-  if (roi.empty()) return points;
-  const auto start = Clock::now();
-  const cv::Mat d = depth.Disparity(frame, roi, range);
-  *seconds += Seconds(start);
   const double fb = c.fx * c.baseline;
   for (int v = 0; v < roi.height; v += stride) {
     const std::uint8_t* m = mask.ptr<std::uint8_t>(roi.y + v) + roi.x;
     const float* dv = d.ptr<float>(v);
     for (int u = 0; u < roi.width; u += stride) {
       if (m[u] == 0 || !DisparityMap::Valid(dv[u])) continue;
-      const double Z = fb / dv[u];
-      points.push_back(X_WC * c.Unproject(roi.x + u, roi.y + v, Z));
+      points.push_back(X_WC * c.Unproject(roi.x + u, roi.y + v, fb / dv[u]));
     }
   }
   return points;
+}
+
+// World points of the mask's pixels that have a valid disparity.
+std::vector<Vector3d> Cloud(const cv::Mat& mask, int frame, const core::SE3& X_WC,
+                            const StereoCalibration& c, DepthSource& depth, double* seconds,
+                            int stride = 1) {
+  const cv::Rect roi = cv::boundingRect(mask);
+  if (roi.empty()) return {};
+  const auto start = Clock::now();
+  const cv::Mat d = depth.Disparity(frame, roi);
+  *seconds += Seconds(start);
+  return CloudFromDisparity(mask, d, roi, X_WC, c, stride);
 }
 
 double Median(std::vector<double> v) {
@@ -459,6 +468,72 @@ std::vector<Pose> ColdStarts(const ObjectShape& s, const std::vector<Vector3d>& 
   return starts;
 }
 
+// Points spread over the primitive's outer surface, in the object frame (its silhouette).
+std::vector<Vector3d> SurfaceSamples(const ObjectShape& s) {
+  std::vector<Vector3d> out;
+  if (s.kind == ObjectShape::Kind::kCylinder) {
+    const double R = s.size[0], h = 0.5 * s.size[1];
+    for (int a = 0; a < 24; ++a) {
+      const double angle = 2 * M_PI * a / 24;
+      const Vector3d dir(std::cos(angle), std::sin(angle), 0);
+      for (int z = 0; z <= 6; ++z) out.push_back(R * dir + Vector3d(0, 0, -h + 2 * h * z / 6));
+      for (double f : {0.35, 0.7}) {
+        out.push_back(f * R * dir + Vector3d(0, 0, h));
+        out.push_back(f * R * dir - Vector3d(0, 0, h));
+      }
+    }
+  } else {
+    const Vector3d half = 0.5 * s.size;
+    for (int axis = 0; axis < 3; ++axis) {
+      for (double side : {-1.0, 1.0}) {
+        for (int i = 0; i <= 5; ++i) {
+          for (int j = 0; j <= 5; ++j) {
+            Vector3d p;
+            p[axis] = side * half[axis];
+            p[(axis + 1) % 3] = half[(axis + 1) % 3] * (-1 + 2.0 * i / 5);
+            p[(axis + 2) % 3] = half[(axis + 2) % 3] * (-1 + 2.0 * j / 5);
+            out.push_back(p);
+          }
+        }
+      }
+    }
+  }
+  return out;
+}
+
+// What the camera saw around the object in one frame: for checking a fit's silhouette.
+struct View {
+  const cv::Mat* mask = nullptr;  // the object's raw mask (before hand removal and erosion)
+  const cv::Mat* hand = nullptr;  // the hand's mask, or empty
+  cv::Mat disparity;              // over `roi`
+  cv::Rect roi;
+  core::SE3 X_CW;
+};
+
+// The fraction of the fitted primitive's silhouette (its surface samples projected into the
+// image, within the region with depth) where the camera sees something more than 3 cm BEHIND
+// the hypothesised surface, outside the object's and the hand's masks: the shape cannot be
+// there, or the background would be hidden. (Nearer things are occluders: fine.)
+double SilhouetteContradiction(const std::vector<Vector3d>& samples, const Pose& pose,
+                               const View& view, const StereoCalibration& c) {
+  int inside = 0, contradicted = 0;
+  const double fb = c.fx * c.baseline;
+  for (const Vector3d& s : samples) {
+    const Vector3d q = view.X_CW * (pose.R * s + pose.centre);
+    if (q.z() <= 0.05) continue;
+    const int u = static_cast<int>(std::lround(c.fx * q.x() / q.z() + c.cx));
+    const int v = static_cast<int>(std::lround(c.fy * q.y() / q.z() + c.cy));
+    if (!view.roi.contains(cv::Point(u, v))) continue;
+    ++inside;
+    if (view.mask->at<std::uint8_t>(v, u) != 0) continue;
+    if (!view.hand->empty() && view.hand->at<std::uint8_t>(v, u) != 0) continue;
+    const float d = view.disparity.at<float>(v - view.roi.y, u - view.roi.x);
+    if (!DisparityMap::Valid(d)) continue;
+    if (fb / d > q.z() + 0.03) ++contradicted;
+  }
+  return inside ? double(contradicted) / inside : 0.0;
+}
+
 // Pixels the object's outline can cover, unoccluded, seen from `camera` at its distance.
 double ExpectedPixels(const ObjectShape& s, const Vector3d& centre, const Vector3d& camera,
                       const StereoCalibration& cal) {
@@ -653,6 +728,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
     return std::pair{lo, count};
   };
   bool any_mask = false;
+  const std::vector<Vector3d> samples = SurfaceSamples(o.shape);
   for (std::size_t k = 0; k < demo.frames.size(); ++k) {
     const int frame = demo.frames[k];
     const CameraPose& pose = demo.poses[k];
@@ -663,13 +739,15 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
     tf.t = pose.t;
     tf.measured = false;
     cv::Mat mask = ReadMask(demo.Mask(o.object_id, frame), cal);
+    const cv::Mat raw_mask = mask.clone();
+    cv::Mat hand;
     bool contact = false;
     if (mask.empty()) {
       report.why_not = "no mask file";
     } else {
       any_mask = any_mask || cv::countNonZero(mask) > 0;
       if (demo.has_hand_masks) {
-        cv::Mat hand = ReadMask(demo.HandMask(frame), cal);
+        hand = ReadMask(demo.HandMask(frame), cal);
         if (!hand.empty()) {
           cv::Mat near, grown;
           cv::dilate(hand, near, Disc(o.hand_margin + 2));
@@ -685,10 +763,22 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
     in_contact.push_back(contact);
     if (report.why_not.empty()) {
       const Vector3d camera = pose.X_WC.translation();
-      std::vector<Vector3d> points =
-          RemoveOutliers(Cloud(mask, frame, pose.X_WC, cal, depth, &out.depth_seconds, 1,
-                               SearchRange(last_disparity)),
-                         camera, extent);
+      // Depth over the mask's box grown by half its size: the object's points, and the
+      // surroundings a fitted silhouette is checked against.
+      View view;
+      view.mask = &raw_mask;
+      view.hand = &hand;
+      view.X_CW = pose.X_WC.Inverse();
+      const cv::Rect box = cv::boundingRect(mask);
+      const int grow_x = std::max(10, box.width / 2), grow_y = std::max(10, box.height / 2);
+      view.roi = cv::Rect(box.x - grow_x, box.y - grow_y, box.width + 2 * grow_x,
+                          box.height + 2 * grow_y) &
+                 cv::Rect(0, 0, cal.width, cal.height);
+      const auto depth_start = Clock::now();
+      view.disparity = depth.Disparity(frame, view.roi, SearchRange(last_disparity));
+      out.depth_seconds += Seconds(depth_start);
+      std::vector<Vector3d> points = RemoveOutliers(
+          CloudFromDisparity(mask, view.disparity, view.roi, pose.X_WC, cal), camera, extent);
       report.points = static_cast<int>(points.size());
       if (report.points < o.min_points) {
         report.why_not = core::Format("%d points with depth", report.points);
@@ -698,18 +788,31 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
         // The last accepted rotation is a prior for up to a second, weaker as the gap grows.
         const double gap = pose.t - last_t;
         const bool recent = last && gap < 0.25;
-        const double prior_turn = kPriorTurn + 0.6 * gap;
+        const double prior_turn = kPriorTurn + kPriorTurnRate * gap;
         if (last && gap < 1.0) fit.SetRotationPrior(last->R, prior_turn);
         // From the previous estimate when it is recent, and always from cold starts too (a
         // warm start can sit in a close-fitting wrong minimum: a ring shifted by its wall, or
-        // a fit gone wrong in the frame before); the lowest robust cost wins.
-        FitResult best;
-        best.cost = 1e300;
-        if (recent) best = fit.Run(*last);
-        for (const Pose& cold : ColdStarts(o.shape, fit_points, camera)) {
-          const FitResult r = fit.Run(cold);
-          if (r.cost < best.cost) best = r;
+        // a fit gone wrong in the frame before). Of the fits whose silhouette the surroundings
+        // allow, the lowest robust cost wins.
+        std::vector<FitResult> fits;
+        if (recent) fits.push_back(fit.Run(*last));
+        for (const Pose& cold : ColdStarts(o.shape, fit_points, camera))
+          fits.push_back(fit.Run(cold));
+        std::vector<double> contradiction;
+        for (const FitResult& f : fits) {
+          contradiction.push_back(SilhouetteContradiction(samples, f.pose, view, cal));
         }
+        std::size_t chosen = 0;
+        for (std::size_t i = 1; i < fits.size(); ++i) {
+          const bool ok_i = contradiction[i] <= kMaxContradiction;
+          const bool ok_c = contradiction[chosen] <= kMaxContradiction;
+          if (ok_i != ok_c ? ok_i
+                           : (ok_i ? fits[i].cost < fits[chosen].cost
+                                   : contradiction[i] < contradiction[chosen])) {
+            chosen = i;
+          }
+        }
+        FitResult best = fits[chosen];
         // Refit to the inliers alone (boundary pixels of mixed depth pull even a robust fit).
         const std::vector<Vector3d> inliers = fit.Inliers(best.pose);
         if (static_cast<int>(inliers.size()) >= o.min_points) {
@@ -717,12 +820,17 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
           if (last && gap < 1.0) refit.SetRotationPrior(last->R, prior_turn);
           best = refit.Run(best.pose);
         }
+        const double contradicted = SilhouetteContradiction(samples, best.pose, view, cal);
         report.fit_rms = best.rms;
         const double seen =
             double(report.points) / ExpectedPixels(o.shape, best.pose.centre, camera, cal);
         if (best.inlier_fraction < 0.5 || best.rms > o.max_fit_rms) {
           report.why_not = core::Format("poor shape fit (rms %.1f mm, %.0f %% inliers)",
                                         1e3 * best.rms, 100 * best.inlier_fraction);
+        } else if (contradicted > kMaxContradiction) {
+          report.why_not = core::Format(
+              "the fitted shape would hide background the camera sees (%.0f %% of its outline)",
+              100 * contradicted);
         } else if (seen < o.min_visible_fraction) {
           report.why_not =
               core::Format("mostly hidden (%.0f %% of its outline has depth)", 100 * seen);
