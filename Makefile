@@ -1,6 +1,7 @@
 # SAKI build entry points. Every target installs missing Debian packages first (scripts/install-deps.sh).
-#   make demo    build, then run the bundled demo under out/demo/: tracking check, renders, skill
-#                preparation, L1 assembly, target compilation, a whole-body plan and one
+#   make demo    build, then run the bundled demo under out/demo/: tracking check, renders, a
+#                synthetic stereo demonstration recorded, its object track recovered and
+#                prepared into a skill, skill preparation, L1 assembly, target compilation, a whole-body plan and one
 #                closed-loop S4 trial (can into the floor bin) and one S5 trial (pouring), with
 #                key frames and the S4 log's plots
 #   make test    build, then run every test (unit, slow, format) with CTest
@@ -39,6 +40,11 @@ demo: build
 	$(SAKI) render --world camera_check --camera head_left -o out/demo/robot_head.png
 	$(SAKI) render --world camera_check --camera overview --width 1280 --height 720 \
 	  -o out/demo/robot_overview.png
+	$(SAKI) record-demo --task can_disposal --seed 0 -o out/demo/recorded_can
+	$(SAKI) recover out/demo/recorded_can --object can_0 -o out/demo/recorded_can.track.json \
+	  --truth out/demo/recorded_can/ground_truth.track.json --plots out/demo/recorded_can_plots
+	$(SAKI) prepare --track out/demo/recorded_can.track.json --task can_disposal \
+	  -o out/demo/recorded_can.skill.json
 	$(SAKI) prepare --track assets/demos/can_disposal.track.json --task can_disposal \
 	  -o out/demo/can_disposal.skill.json --plots out/demo/can_disposal_plots
 	$(SAKI) assemble --scene assets/scenes/l1.scene.json --goal assets/goals/l1.goal.json \
