@@ -1073,6 +1073,16 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   return out;
 }
 
+core::SE3 FitShape(const ObjectShape& shape, const std::vector<Vector3d>& points,
+                   const core::SE3& start, double* rms) {
+  Pose p;
+  p.centre = start.translation();
+  p.R = start.rotation().matrix();
+  const FitResult r = ShapeFit(shape, points).Run(p);
+  if (rms) *rms = r.rms;
+  return core::SE3(core::SO3::FromMatrix(r.pose.R), r.pose.centre);
+}
+
 TrackErrors CompareTracks(const ObjectTrack& recovered, const ObjectTrack& truth,
                           bool symmetric_box) {
   TrackErrors e;

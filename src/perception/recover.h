@@ -89,6 +89,12 @@ struct Recovery {
 /// missing or holds no non-empty mask, an unreadable disparity file, an invalid shape.
 Recovery Recover(const Demonstration& demo, const RecoverOptions& options);
 
+/// The primitive fitted to world points (robust Levenberg–Marquardt on the signed distance to
+/// its surface, as Recover does per frame) from `start` = X_WO; `rms` [m] of the inliers.
+/// Exposed for tests and tools.
+core::SE3 FitShape(const ObjectShape& shape, const std::vector<Eigen::Vector3d>& points,
+                   const core::SE3& start, double* rms = nullptr);
+
 /// Errors of a recovered track against a ground-truth track of the same recording, over frames
 /// present in both (matched by time within 1 ms) that the recovery measured.
 struct TrackErrors {

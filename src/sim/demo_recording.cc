@@ -183,9 +183,13 @@ CameraPath PlaceCamera(const skill::DemoMotion& m, const RecordOptions& o, std::
     if (e.class_name == "board") board = &e;
     goal = e.pose.translation();
     interest.push_back(e.pose.translation());
+    // A board is large: framing all of it would put the small eraser too far for stereo (at
+    // 1.6 m a quarter pixel of disparity is 1.2 cm of depth); its middle half is enough to
+    // register its plane and where on it the strokes are.
+    const double extent = e.class_name == "board" ? 0.25 : 0.5;
     for (int corner = 0; corner < 8; ++corner) {
-      const Vector3d s((corner & 1 ? 0.5 : -0.5) * e.size.x(),
-                       (corner & 2 ? 0.5 : -0.5) * e.size.y(),
+      const Vector3d s((corner & 1 ? extent : -extent) * e.size.x(),
+                       (corner & 2 ? extent : -extent) * e.size.y(),
                        (corner & 4 ? 0.5 : -0.5) * e.size.z());
       interest.push_back(e.pose * s);
     }

@@ -240,3 +240,53 @@ TEST(DemonstrationTest, ClassOfIdDropsTheIndex) {
 
 }  // namespace
 }  // namespace saki::perception
+
+#include "perception/recover.h"
+
+namespace saki::perception {
+namespace {
+
+// Points on the faces of a box (or cylinder) that a camera above and to the side sees.
+std::vector<Eigen::Vector3d> VisibleBoxPoints(const Eigen::Vector3d& size, const core::SE3& X,
+                                              std::mt19937& rng) {
+  std::normal_distribution<> noise(0, 0.002);
+  std::uniform_real_distribution<> u(-0.5, 0.5);
+  std::vector<Eigen::Vector3d> out;
+  for (int i = 0; i < 300; ++i) {
+    Eigen::Vector3d q(u(rng) * size.x(), u(rng) * size.y(), u(rng) * size.z());
+    if (i % 2) {
+      q.z() = 0.5 * size.z();  // top
+    } else {
+      q.y() = -0.5 * size.y();  // the side toward the camera
+    }
+    out.push_back(X * q + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+  }
+  return out;
+}
+
+TEST(ShapeFitTest, BoxFromTwoVisibleFaces) {
+  std::mt19937 rng(4);
+  const Eigen::Vector3d size(0.15, 0.05, 0.04);
+  const core::SE3 truth(core::SO3::FromMatrix(
+                            Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix()),
+                        Eigen::Vector3d(0.1, -0.2, 0.77));
+  const auto points = VisibleBoxPoints(size, truth, rng);
+  ObjectShape shape;
+  shape.kind = ObjectShape::Kind::kBox;
+  shape.size = size;
+  // From 2 cm and 10 degrees off.
+  const core::SE3 start(core::SO3::FromMatrix(
+                            Eigen::AngleAxisd(0.87, Eigen::Vector3d::UnitZ()).toRotationMatrix()),
+                        truth.translation() + Eigen::Vector3d(0.015, 0.01, 0.01));
+  double rms = 0;
+  const core::SE3 fit = FitShape(shape, points, start, &rms);
+  EXPECT_LT((fit.translation() - truth.translation()).norm(), 0.003);
+  const double angle = Eigen::AngleAxisd(fit.rotation().matrix().transpose() *
+                                         truth.rotation().matrix())
+                           .angle();
+  EXPECT_LT(angle, 0.03);
+  EXPECT_LT(rms, 0.003);
+}
+
+}  // namespace
+}  // namespace saki::perception
