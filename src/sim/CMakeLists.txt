@@ -7,4 +7,4 @@ saki_add_module(sim
 saki_add_module_test(sim
   SOURCES test/world_test.cc test/backend_test.cc test/renderer_test.cc test/grasp_test.cc
     test/task_world_test.cc test/demo_recording_test.cc
-  DEPS saki::sim saki::perception saki::testing mujoco::mujoco)
+  DEPS saki::sim saki::perception saki::skill saki::testing mujoco::mujoco)

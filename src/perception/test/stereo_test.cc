@@ -267,23 +267,22 @@ std::vector<Eigen::Vector3d> VisibleBoxPoints(const Eigen::Vector3d& size, const
 TEST(ShapeFitTest, BoxFromTwoVisibleFaces) {
   std::mt19937 rng(4);
   const Eigen::Vector3d size(0.15, 0.05, 0.04);
-  const core::SE3 truth(core::SO3::FromMatrix(
-                            Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix()),
-                        Eigen::Vector3d(0.1, -0.2, 0.77));
+  const core::SE3 truth(
+      core::SO3::FromMatrix(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix()),
+      Eigen::Vector3d(0.1, -0.2, 0.77));
   const auto points = VisibleBoxPoints(size, truth, rng);
   ObjectShape shape;
   shape.kind = ObjectShape::Kind::kBox;
   shape.size = size;
   // From 2 cm and 10 degrees off.
-  const core::SE3 start(core::SO3::FromMatrix(
-                            Eigen::AngleAxisd(0.87, Eigen::Vector3d::UnitZ()).toRotationMatrix()),
-                        truth.translation() + Eigen::Vector3d(0.015, 0.01, 0.01));
+  const core::SE3 start(
+      core::SO3::FromMatrix(Eigen::AngleAxisd(0.87, Eigen::Vector3d::UnitZ()).toRotationMatrix()),
+      truth.translation() + Eigen::Vector3d(0.015, 0.01, 0.01));
   double rms = 0;
   const core::SE3 fit = FitShape(shape, points, start, &rms);
   EXPECT_LT((fit.translation() - truth.translation()).norm(), 0.003);
-  const double angle = Eigen::AngleAxisd(fit.rotation().matrix().transpose() *
-                                         truth.rotation().matrix())
-                           .angle();
+  const double angle =
+      Eigen::AngleAxisd(fit.rotation().matrix().transpose() * truth.rotation().matrix()).angle();
   EXPECT_LT(angle, 0.03);
   EXPECT_LT(rms, 0.003);
 }

@@ -6,12 +6,16 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "core/assets.h"
 #include "core/error.h"
 #include "perception/calibration.h"
 #include "perception/demonstration.h"
 #include "perception/recover.h"
 #include "perception/track.h"
 #include "sim/image.h"
+#include "skill/demo_track.h"
+#include "skill/heuristic_proposer.h"
+#include "skill/object_model.h"
 
 namespace saki::sim {
 namespace {
@@ -97,13 +101,19 @@ perception::ObjectShape Shape(const std::string& cls) {
   return s;
 }
 
-// Records a demonstration at 640 × 480 and 10 Hz, recovers the object's track and checks it
-// against the ground truth: the accuracy bound on one seed per task in CI.
+// Phase boundaries found on a recovered 30 Hz track against the generator's true event times
+// (on its own noise-only tracks the heuristics stay within 0.1 s; bridged stretches of a
+// recovered track widen that).
+constexpr double kBoundaryTolerance = 0.2;
+
+// Records a demonstration at 640 × 480, recovers the object's track and checks it against the
+// ground truth (the accuracy bound) and, at 30 Hz, that preparation's heuristics find
+// its phases.
 void CheckRecovery(const std::string& task, std::uint64_t seed, const std::string& object,
-                   const std::string& entity) {
+                   const std::string& entity, double rate, bool check_phases) {
   const fs::path dir = TestDir(task);
   RecordOptions o;
-  o.rate = 10;
+  o.rate = rate;
   RecordDemo(task, seed, dir, o);
   const perception::Demonstration demo = perception::OpenDemonstration(dir);
   perception::RecoverOptions options;
@@ -129,14 +139,30 @@ void CheckRecovery(const std::string& task, std::uint64_t seed, const std::strin
   EXPECT_LT((got - want).norm(), 0.03) << entity;
   ASSERT_TRUE(r.transport.has_value());
   EXPECT_LT(r.transport->first, r.transport->second);
+  if (!check_phases) return;
+  // Preparation's heuristics find the phases on the recovered (noisier, bridged) track.
+  const skill::DemoTruth t = skill::GenerateDemoMotion(task, seed).truth;
+  const skill::Proposal p =
+      skill::ProposeHeuristic(r.track, task, skill::LoadObjectModels(core::AssetPath("objects")));
+  EXPECT_TRUE(skill::CheckProposal(p, r.track).empty());
+  const std::vector<std::pair<const char*, std::pair<int, double>>> boundaries = {
+      {"attach", {p.transport_first_sample, t.attach}},
+      {"lift end", {p.adaptation.lift_end_sample, t.lift_end}},
+      {"interaction start", {p.adaptation.interaction_start_sample, t.interaction_start}},
+      {"stop", {p.transport_last_sample, t.stop}}};
+  for (const auto& [name, b] : boundaries) {
+    const double found = r.track.frames[static_cast<std::size_t>(b.first)].t;
+    std::printf("  %s: %.3f s (truly %.3f s)\n", name, found, b.second);
+    EXPECT_LE(std::abs(found - b.second), kBoundaryTolerance) << name;
+  }
 }
 
 TEST(DemoRecordingSlowTest, RecoveredTapeTrackWithinOneCentimetre) {
-  CheckRecovery("tape_placement", 1, "tape_0", "basket_0");
+  CheckRecovery("tape_placement", 1, "tape_0", "basket_0", 10, false);
 }
 
-TEST(DemoRecordingSlowTest, RecoveredCanTrackWithinOneCentimetre) {
-  CheckRecovery("can_disposal", 1, "can_0", "bin_0");
+TEST(DemoRecordingSlowTest, RecoveredCanTrackWithinOneCentimetreAndItsPhasesFound) {
+  CheckRecovery("can_disposal", 1, "can_0", "bin_0", 30, true);
 }
 
 }  // namespace
