@@ -5,7 +5,8 @@
 # <unit>` with the median and worst position RMSE, the median axis / orientation RMSE, the
 # measured fraction, and the recovery throughput (frames per second of depth + recovery).
 # Usage: bench/perception.sh [BUILD_DIR] [SEEDS] (default build, seeds 0-9). TASKS overrides the
-# task list; OUT the scratch folder (default /tmp/saki_perception_bench).
+# task list; OUT the scratch folder (default /tmp/saki_perception_bench); REUSE=1 keeps
+# recordings already there (recovery only).
 set -euo pipefail
 build=${1:-build}
 seeds=${2:-"0 1 2 3 4 5 6 7 8 9"}
@@ -19,7 +20,9 @@ for task in ${TASKS:-can_disposal tape_placement wiping pouring}; do
   rows=()
   for seed in $seeds; do
     dir=$out/${task}_$seed
-    "$saki" record-demo --task "$task" --seed "$seed" -o "$dir" --rate "${RATE:-30}" >/dev/null
+    if [[ "${REUSE:-0}" != 1 || ! -f "$dir/ground_truth.track.json" ]]; then
+      "$saki" record-demo --task "$task" --seed "$seed" -o "$dir" --rate "${RATE:-30}" >/dev/null
+    fi
     object=$(sed -n 's/.*"object_id": "\([^"]*\)".*/\1/p' "$dir/ground_truth.track.json" | head -1)
     if ! report=$("$saki" recover "$dir" --object "$object" -o "$dir.track.json" \
                    --truth "$dir/ground_truth.track.json" 2>&1); then

@@ -953,11 +953,32 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   {
     Matrix3d previous = Matrix3d::Identity();
     bool first_full = true;
+    // Across a gap the axis is predicted from the last measured axis turning at the rate seen
+    // over the 0.1 s or more before it, so a vessel that pours while unseen keeps its sign.
+    std::vector<std::pair<double, Vector3d>> history;
     for (TrackFrame& f : frames) {
       if (!f.measured) continue;
       if (f.rotation == RotationObserved::kAxis) {
-        if (f.axis->dot(previous.col(2)) < 0) f.axis = -*f.axis;
+        Vector3d predicted = previous.col(2);
+        if (!history.empty()) {
+          const auto& [t1, a1] = history.back();
+          const std::pair<double, Vector3d>* base = nullptr;
+          for (auto it = history.rbegin(); it != history.rend(); ++it) {
+            if (t1 - it->first >= 0.1) {
+              base = &*it;
+              break;
+            }
+          }
+          const Vector3d n = base ? Vector3d(base->second.cross(a1)) : Vector3d::Zero();
+          if (base && n.norm() > 1e-9 && t1 - base->first < 0.5) {
+            const double rate = std::atan2(n.norm(), base->second.dot(a1)) / (t1 - base->first);
+            const double turn = std::min(rate * (f.t - t1), 1.5);
+            predicted = Eigen::AngleAxisd(turn, n.normalized()) * a1;
+          }
+        }
+        if (f.axis->dot(predicted) < 0) f.axis = -*f.axis;
         previous = RotationFromZ(*f.axis);
+        history.emplace_back(f.t, *f.axis);
       } else if (f.rotation == RotationObserved::kFull) {
         const Matrix3d R = f.orientation->toRotationMatrix();
         Matrix3d nearest = R;
