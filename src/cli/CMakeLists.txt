@@ -106,10 +106,12 @@ set_tests_properties(schemas_current PROPERTIES LABELS "unit;cli")
 
 # Closed-loop trials in the S4 world (seeds 0, 1, 2): each must run to an outcome, success or a
 # named failure (the rate is a finding reported in the note, not something a test hides).
-foreach(seed 0 1 2)
+foreach(seed 0 1)
   saki_cli_test(run_s4_seed${seed} 0 "outcome: (success|failure [(])" run --world s4 --seed ${seed}
                 -o ${PROJECT_BINARY_DIR}/test_out/run_s4_${seed})
 endforeach()
+saki_cli_test(run_s4_seed2 0 "truth: .*run_s4_2/truth.jsonl.*outcome: (success|failure [(])" run
+              --world s4 --seed 2 --truth -o ${PROJECT_BINARY_DIR}/test_out/run_s4_2)
 saki_cli_test(run_unknown_world 2 "--world: s99 not in" run --world s99)
 saki_cli_test(log_plot 0 "wrote .*visual_update.svg.*wrote .*paths.svg" log plot
               ${PROJECT_BINARY_DIR}/test_out/run_s4_0/run.log.jsonl -o ${PROJECT_BINARY_DIR}/test_out/log_plot)

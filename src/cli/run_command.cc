@@ -63,6 +63,7 @@ void AddRunCommand(CLI::App& app) {
   struct Options : TrialFlags {
     std::string render;
     double render_every = 0;
+    bool truth = false;
   };
   auto o = std::make_shared<Options>();
   AddTrialFlags(cmd, o.get(), "--world");
@@ -73,6 +74,9 @@ void AddRunCommand(CLI::App& app) {
   cmd->add_option("--render-every", o->render_every,
                   "With --render: also a key frame every this many seconds of robot time")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--truth", o->truth,
+                "Also write OUT/truth.jsonl: the simulator's poses of the free objects and the "
+                "grippers' openings every 0.1 s (for analysis; the executive never sees it)");
   cmd->callback([o] {
     eval::TrialOptions t;
     t.world = o->world;
@@ -87,6 +91,7 @@ void AddRunCommand(CLI::App& app) {
     t.render = o->render;
     t.render_every = o->render_every;
     t.print_key_frames = true;
+    if (o->truth) t.truth_trace = t.out / "truth.jsonl";
     const eval::TrialResult r = eval::RunTrial(t);
     if (!r.check.empty()) std::printf("check: %s\n", r.check.c_str());
     std::printf(
@@ -102,6 +107,7 @@ void AddRunCommand(CLI::App& app) {
         tr.max_base_position, tr.rms_base_position, tr.max_base_yaw, tr.max_joint, tr.rms_joint,
         r.worst_joint.empty() ? "-" : r.worst_joint.c_str(), tr.max_joint_time);
     std::printf("log: %s (%ld records)\n", r.log.c_str(), r.log_records);
+    if (!t.truth_trace.empty()) std::printf("truth: %s\n", t.truth_trace.c_str());
     if (r.success) {
       std::printf("outcome: success\n");
     } else {

@@ -60,12 +60,48 @@ TrialResult RunTrial(const TrialOptions& o) {
     }
     frames.push_back(std::move(pair));
   };
+  // The truth trace: every free object's pose and the grippers' openings, from the simulator.
+  std::unique_ptr<execution::RunLog> trace;
+  std::vector<std::pair<std::string, int>> free_bodies;
+  auto write_truth = [&] {
+    if (!trace) return;
+    execution::LogRecord r("truth", backend.now());
+    for (const auto& [name, id] : free_bodies) {
+      const core::SE3 X = world.BodyPose(id);
+      const Eigen::Quaterniond q = X.rotation().ToQuaternion();
+      r.Add(name,
+            Eigen::VectorXd(
+                (Eigen::VectorXd(7) << X.translation(), q.w(), q.x(), q.y(), q.z()).finished()));
+    }
+    for (int arm = 0; arm < static_cast<int>(world.robot().arms().size()); ++arm) {
+      r.Add(core::Format("gripper%d", arm), world.GripperOpening(arm));
+    }
+    trace->Write(r);
+  };
+  if (!o.truth_trace.empty()) {
+    trace = std::make_unique<execution::RunLog>(o.truth_trace);
+    for (const sim::TaskObject& obj : layout.objects) {
+      if (obj.free) free_bodies.emplace_back(obj.body, world.BodyId(obj.body));
+    }
+  }
   if (!o.render.empty()) {
     std::filesystem::create_directories(o.render);
     renderer = std::make_unique<sim::Renderer>(world.model(), 320, 240);
-    options.key_period = o.render_every;
-    options.on_key_moment = [&](const robot::RobotState&, const std::string& label) {
-      snapshot(label);
+  }
+  if (renderer || trace) {
+    // Periodic calls come every 0.1 s when tracing; frames keep the render period.
+    const double frame_period = o.render_every;
+    options.key_period =
+        trace ? (frame_period > 0 ? std::min(0.1, frame_period) : 0.1) : frame_period;
+    double next_frame = 0;
+    options.on_key_moment = [&, frame_period, next_frame](const robot::RobotState& state,
+                                                          const std::string& label) mutable {
+      write_truth();
+      const bool periodic = label.rfind("t = ", 0) == 0;
+      if (!periodic || (frame_period > 0 && state.time + 1e-9 >= next_frame)) {
+        if (periodic) next_frame = state.time + frame_period;
+        snapshot(label);
+      }
     };
   }
   execution::Executive executive(world.robot(), backend, camera, log, options);
@@ -83,6 +119,7 @@ TrialResult RunTrial(const TrialOptions& o) {
   for (double waited = 0; waited < 5.0 && !sim::Resting(layout, world); waited += 0.1) {
     backend.Advance(0.1);
   }
+  write_truth();
   const sim::TaskCheck check = sim::CheckTask(layout, world);
   out.check = check.detail;
   out.stages = check.stages;

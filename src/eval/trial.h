@@ -22,6 +22,10 @@ struct TrialOptions {
   std::filesystem::path render;   ///< key frames here when not empty
   double render_every = 0;        ///< [s] extra key frames while executing
   bool print_key_frames = false;  ///< say each key frame on stdout
+  /// When set, the simulator's true poses of the free objects (and the grippers' openings) are
+  /// written here every 0.1 s as JSON lines, for analysing a failure against the run log. The
+  /// harness writes it; nothing of it reaches the executive.
+  std::filesystem::path truth_trace;
 };
 
 /// How a trial went: the executive's result, the world's verdict, and the cause of a failure.

@@ -227,6 +227,10 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
                  .Add("status", wholebody::StatusName(source.summary.status))
                  .Add("message", source.summary.message)
                  .Add("duration", source.plan.duration())
+                 .Add("max_position_error", source.summary.max_position_error)
+                 .Add("max_position_sample", source.summary.max_position_sample)
+                 .Add("max_angle_error", source.summary.max_angle_error)
+                 .Add("max_angle_sample", source.summary.max_angle_sample)
                  .Add("ms", Ms(t0)));
   if (source.summary.status != wholebody::Status::kOk) {
     return "planning failure: " + inv.id + ": " + source.summary.message;
@@ -387,6 +391,8 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
                    .Add("status", wholebody::StatusName(replan.summary.status))
                    .Add("message", replan.summary.message)
                    .Add("duration", replan.plan.duration())
+                   .Add("max_position_error", replan.summary.max_position_error)
+                   .Add("max_angle_error", replan.summary.max_angle_error)
                    .Add("ms", ms));
     if (replan.summary.status != wholebody::Status::kOk) {
       ++result.replans_failed;

@@ -6,12 +6,14 @@
 #include <numbers>
 
 #include "core/error.h"
+#include "grounding/set_down.h"
 
 namespace saki::grounding {
 namespace {
 
 using Eigen::Matrix3d;
 using Eigen::Quaterniond;
+using Eigen::Vector2d;
 using Eigen::Vector3d;
 using skill::ContactEventKind;
 using skill::RoleKind;
@@ -138,6 +140,61 @@ Matrix3d StartRotation(const Context& c, const Vector3d& axis0) {
     return Eigen::AngleAxisd(spin, axis0).toRotationMatrix() * R_align;
   }
   return c.object_entity->estimate.pose.rotation().matrix();
+}
+
+// The object's footprint radius seen from above when upright.
+double FootprintRadius(const skill::ObjectModel& m) {
+  switch (m.shape) {
+    case skill::ShapeKind::kCylinder:
+    case skill::ShapeKind::kSphere:
+      return m.size[0];
+    case skill::ShapeKind::kBox:
+      return 0.5 * m.size.head<2>().norm();
+  }
+  return 0;
+}
+
+// The entity the object stands on at `a` (a table): its top within 3 cm of the object's bottom,
+// `a` inside its footprint.
+std::optional<Footprint> SupportUnder(const Context& c, const scene::Scene& scene,
+                                      const Vector3d& a) {
+  const double bottom = a.z() - c.object.half_height();
+  for (const scene::Entity& e : scene.entities()) {
+    if (&e == c.object_entity || &e == c.reference_entity || e.geometry.size.size() == 0) continue;
+    const Footprint f = Footprint::Of(e);
+    if (std::abs(f.top - bottom) <= 0.03 && f.Depth(a.head<2>()) > 0) return f;
+  }
+  return std::nullopt;
+}
+
+// A set-down beside the reference (the demonstration released the object clear of the
+// reference's footprint, as a cup beside the tray it poured into) keeps the demonstrated gap, up
+// to 0.1 m, on the new layout: the samples after the final interaction (from the last phase's
+// start) shift smoothly by the smallest move away from the reference that restores it while the
+// object stays on its support. Throws when no such set-down exists.
+void KeepSetDownClear(const Context& c, const scene::Scene& scene, const Vector3d& a,
+                      const Vector3d& source_release, double s_interaction_start,
+                      InvocationTargets* out) {
+  const double r = FootprintRadius(c.object);
+  const double source_gap = Footprint::Of(*c.reference_source).Gap(source_release.head<2>()) - r;
+  if (source_gap <= 0.01) return;  // released into or onto the reference: nothing to keep clear
+  out->set_down = true;
+  SetDownRequest q;
+  q.release = out->samples.back().position.head<2>();
+  q.object_radius = r;
+  q.reference = Footprint::Of(*c.reference_entity);
+  q.required_gap = std::min(source_gap, 0.1);
+  q.support = SupportUnder(c, scene, a);
+  const SetDownShift shift = FindSetDownShift(q);
+  if (!shift.found)
+    Fail(c.inv, "set-down beside \"" + c.reference_entity->id + "\": " + shift.reason);
+  if (shift.shift.norm() < 1e-9) return;
+  const double s_from = std::max(out->phases.back().s_begin, s_interaction_start);
+  for (TargetSample& t : out->samples) {
+    if (t.s <= s_from) continue;
+    const double w = Smoothstep((t.s - s_from) / std::max(1.0 - s_from, 1e-9));
+    t.position.head<2>() += w * shift.shift;
+  }
 }
 
 InvocationTargets Compile(const assembly::Invocation& inv, const skill::SkillAsset& asset,
@@ -432,6 +489,11 @@ InvocationTargets Compile(const assembly::Invocation& inv, const skill::SkillAss
       if (s.constrained != Constrained::kNone) s.axis = (R_carry * object_axis).normalized();
       rotations.push_back(R_carry);
       out.samples.push_back(s);
+    }
+    if (out.kind == TargetKind::kRigidTransport && !ditto) {
+      KeepSetDownClear(c, scene, a, ref.back().position, asset.adaptation.s_interaction_start,
+                       &out);
+      g = out.samples.back().position;
     }
     out.anchors = {a, out.kind == TargetKind::kWiping || ditto ? out.samples.back().position : g};
   }

@@ -133,6 +133,9 @@ struct Fields<grounding::InvocationTargets> {
     f.Add("consumed", &I::consumed, "scene estimates (entity, revision) compiled from");
     f.Add("horizontal_correction_only", &I::horizontal_correction_only,
           "online corrections shift only horizontally");
+    f.Add("set_down", &I::set_down,
+          "the release sets the object down beside its reference (the gripper backs off along "
+          "its approach before lifting)");
   }
 };
 

@@ -86,6 +86,10 @@ struct InvocationTargets {
   /// The (entity, revision) pairs of the scene estimates these targets were compiled from.
   std::vector<std::pair<std::string, int>> consumed;
   bool horizontal_correction_only = true;
+  /// The release sets the object down beside its reference on a support (a cup beside the tray
+  /// it poured into), rather than into or onto the reference: the gripper then backs off along
+  /// its approach before it lifts, so that it does not drag the object up.
+  bool set_down = false;
 };
 
 struct Targets {

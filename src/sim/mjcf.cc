@@ -32,9 +32,11 @@ void WriteObject(std::ostream& out, const TaskObject& o) {
       << (o.mocap ? " mocap=\"true\"" : "") << ">\n";
   if (o.free) out << "      <freejoint name=\"" << o.body << "_free\"/>\n";
   const std::string material = "material=\"" + o.body + "_mat\"";
-  const std::string mass =
-      o.free ? " mass=\"" + std::to_string(o.mass) + "\" condim=\"6\" friction=\"1.0 0.02 0.002\""
-             : " friction=\"0.8 0.01 0.001\"";
+  const std::string contact =
+      " condim=\"6\" friction=\"" + Vec(o.friction) + "\"" +
+      (o.contact_priority != 0 ? " priority=\"" + std::to_string(o.contact_priority) + "\"" : "");
+  const std::string mass = o.free ? " mass=\"" + std::to_string(o.mass) + "\"" + contact
+                                  : " friction=\"0.8 0.01 0.001\"";
   const Eigen::VectorXd& s = o.geometry.size;
   if (o.geometry.shape == scene::Shape::kCylinder && o.ring_inner_radius > 0) {
     // A ring of wall segments: box chords between the inner and outer radius.
@@ -51,12 +53,12 @@ void WriteObject(std::ostream& out, const TaskObject& o) {
           << 0.5 * (r_out - r_in) << " " << half_len << " " << h << "\" pos=\""
           << Vec(Eigen::Vector3d(r_mid * std::cos(a), r_mid * std::sin(a), 0)) << "\" quat=\""
           << q.w() << " " << q.x() << " " << q.y() << " " << q.z() << "\" " << material
-          << " mass=\"" << segment_mass << "\" condim=\"6\" friction=\"1.0 0.02 0.002\"/>\n";
+          << " mass=\"" << segment_mass << "\"" << contact << "/>\n";
     }
     if (o.bottom) {
       out << "      <geom name=\"" << o.body << "_bottom\" type=\"cylinder\" size=\"" << r_out
           << " 0.0025\" pos=\"0 0 " << -h + 0.0025 << "\" " << material << " mass=\""
-          << segment_mass << "\" condim=\"6\" friction=\"1.0 0.02 0.002\"/>\n";
+          << segment_mass << "\"" << contact << "/>\n";
     }
   } else if (o.geometry.shape == scene::Shape::kSphere) {
     out << "      <geom name=\"" << o.body << "\" type=\"sphere\" size=\"" << s[0] << "\" "

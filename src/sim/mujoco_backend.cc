@@ -24,6 +24,15 @@ MujocoBackend::MujocoBackend(World& world, const Options& options)
   const std::size_t arms = world_.robot().arms().size();
   gripper_moving_.assign(arms, false);
   gripper_still_time_.assign(arms, 0.0);
+  SAKI_THROW_UNLESS(std::isfinite(options_.gripper_speed) && options_.gripper_speed > 0,
+                    "MujocoBackend: gripper_speed must be finite and > 0, got " +
+                        std::to_string(options_.gripper_speed));
+  for (std::size_t arm = 0; arm < arms; ++arm) {
+    double opening = 0;
+    for (int a : world_.finger_servo()[arm]) opening += world_.data()->ctrl[a];
+    gripper_target_.push_back(opening);
+    gripper_setpoint_.push_back(opening);
+  }
 }
 
 double MujocoBackend::now() const { return world_.time(); }
@@ -59,17 +68,34 @@ void MujocoBackend::Activate(Pending&& pending) {
 
 void MujocoBackend::ApplyGripperCommands(double tau) {
   const mjModel* m = world_.model();
-  mjData* d = world_.data();
   while (next_gripper_ < active_->gripper.size() && active_->gripper[next_gripper_].t <= tau) {
     const robot::GripperCommand& c = active_->gripper[next_gripper_++];
     const auto& servos = world_.finger_servo()[c.arm];
+    double reachable = 0;  // the command within the servos' ranges
     for (int a : servos) {
       const double each = c.opening / static_cast<double>(servos.size());
-      d->ctrl[a] = std::clamp(each, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
+      reachable += std::clamp(each, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
     }
+    gripper_target_[c.arm] = reachable;
+    // A new command moves the fingers from where they are (a grasp's setpoint lies beyond the
+    // object it closed on: opening from there would wait until it came back to the object).
+    gripper_setpoint_[c.arm] = world_.GripperOpening(c.arm);
     gripper_moving_[c.arm] = true;
     gripper_still_time_[c.arm] = 0.0;
     events_.push_back({RobotEvent::Kind::kGripperCommand, now(), active_->id, c.arm, c.opening});
+  }
+}
+
+void MujocoBackend::MoveGripperSetpoints() {
+  mjData* d = world_.data();
+  const double step = options_.gripper_speed * world_.timestep();
+  for (std::size_t arm = 0; arm < gripper_target_.size(); ++arm) {
+    double& sp = gripper_setpoint_[arm];
+    if (sp == gripper_target_[arm]) continue;
+    sp = gripper_target_[arm] > sp ? std::min(gripper_target_[arm], sp + step)
+                                   : std::max(gripper_target_[arm], sp - step);
+    const auto& servos = world_.finger_servo()[arm];
+    for (int a : servos) d->ctrl[a] = sp / static_cast<double>(servos.size());
   }
 }
 
@@ -78,6 +104,7 @@ void MujocoBackend::UpdateGripperSettling() {
   const double dt = world_.timestep();
   for (std::size_t arm = 0; arm < gripper_moving_.size(); ++arm) {
     if (!gripper_moving_[arm]) continue;
+    if (gripper_setpoint_[arm] != gripper_target_[arm]) continue;  // still on its way
     double speed = 0;
     for (int dof : world_.finger_dof()[arm]) speed = std::max(speed, std::abs(d->qvel[dof]));
     if (speed < options_.gripper_settle_speed) {
@@ -108,7 +135,9 @@ void MujocoBackend::ControlStep() {
     tau_plan = t - active_->start_time;
     active_->Evaluate(tau_plan, z_d_, zdot_d_, zddot_d_);
     ApplyGripperCommands(tau_plan);
+    MoveGripperSetpoints();
   } else {
+    MoveGripperSetpoints();
     z_d_ = hold_;
     zdot_d_.setZero();
     zddot_d_.setZero();

@@ -30,7 +30,8 @@ struct TrackingStats {
 /// controller tracks the active plan: τ = M(q)(q̈_d + Kp e + Kd ė) + bias(q, q̇) on the base and arm
 /// joints through their motors (clamped to the motors' torque limits), with the gravity and
 /// Coriolis terms of the current state; the fingers are position servos with a force limit, so a
-/// grasp holds only by friction. With no plan the robot holds its configuration.
+/// grasp holds only by friction, and their setpoint moves toward a commanded opening at
+/// Options::gripper_speed. With no plan the robot holds its configuration.
 class MujocoBackend final : public robot::RobotBackend {
  public:
   struct Options {
@@ -40,6 +41,10 @@ class MujocoBackend final : public robot::RobotBackend {
     double settle_velocity = 0.02;   ///< [m/s, rad/s]
     double gripper_settle_speed = 0.002;  ///< [m/s] finger speed below which a gripper has settled
     double gripper_settle_time = 0.05;    ///< [s] it must stay below that speed this long
+    /// [m/s] how fast a commanded opening is reached: the finger servos' setpoint moves toward
+    /// the command at this rate (a real gripper's speed setting), so that the pads meet an object
+    /// at a few centimetres per second instead of slamming into it (and through a thin wall).
+    double gripper_speed = 0.1;
   };
 
   explicit MujocoBackend(World& world) : MujocoBackend(world, Options{}) {}
@@ -67,6 +72,7 @@ class MujocoBackend final : public robot::RobotBackend {
   void ControlStep();
   void Activate(Pending&& pending);
   void ApplyGripperCommands(double tau);
+  void MoveGripperSetpoints();
   void UpdateGripperSettling();
 
   World& world_;
@@ -81,6 +87,8 @@ class MujocoBackend final : public robot::RobotBackend {
   // Gripper settling: per arm, whether a command is in flight and how long it has been still.
   std::vector<bool> gripper_moving_;
   std::vector<double> gripper_still_time_;
+  // The commanded opening and the servos' current setpoint (which moves toward it), per arm.
+  std::vector<double> gripper_target_, gripper_setpoint_;
   // Preallocated control workspace.
   Eigen::VectorXd z_d_, zdot_d_, zddot_d_, qacc_, tau_;
   TrackingStats stats_;

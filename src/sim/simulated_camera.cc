@@ -54,25 +54,7 @@ SimulatedCamera::SimulatedCamera(const World& world, const TaskLayout& layout, s
 }
 
 bool SimulatedCamera::Held(const TaskObject& object) const {
-  const mjModel* m = world_.model();
-  const mjData* d = world_.data();
-  const int body = world_.BodyId(object.body);
-  const robot::Model& robot = world_.robot();
-  for (const robot::ArmDescription& arm : robot.arms()) {
-    bool a = false, b = false;
-    for (int c = 0; c < d->ncon; ++c) {
-      const int b1 = m->geom_bodyid[d->contact[c].geom1], b2 = m->geom_bodyid[d->contact[c].geom2];
-      const int other = b1 == body ? b2 : b2 == body ? b1 : -1;
-      if (other < 0) continue;
-      const char* name = mj_id2name(m, mjOBJ_BODY, other);
-      if (name == nullptr) continue;
-      const std::string n(name);
-      a |= n == arm.name + "_finger_a";
-      b |= n == arm.name + "_finger_b";
-    }
-    if (a && b) return true;
-  }
-  return false;
+  return world_.Pinched(world_.BodyId(object.body));
 }
 
 bool SimulatedCamera::Visible(const TaskObject& object, double* fraction) const {

@@ -220,6 +220,12 @@ TaskLayout MakeS5(std::uint64_t seed) {
                     Placed(p.x(), p.y(), p.z(), 0), true,   0.01,
                     Eigen::Vector3d(0.9, 0.2, 0.6)};
     ball.observable = false;
+    // Hard plastic balls: sliding friction 0.4, little rolling resistance (a rolling length of
+    // 0.05 mm), and their own parameters in every contact (with rubber-like friction between
+    // neighbours, balls lying side by side lock each other's rolling and only slide out past
+    // 135° of tilt).
+    ball.friction = Eigen::Vector3d(0.4, 0.002, 5e-5);
+    ball.contact_priority = 1;
     L.objects.push_back(ball);
   }
   L.robot_start = Eigen::Vector3d(0, 0, rng.Uniform(-kPi, kPi));
@@ -398,15 +404,9 @@ TaskCheck CheckTask(const TaskLayout& layout, const World& world) {
     const double tilt = std::acos(std::clamp(X.rotation().matrix()(2, 2), -1.0, 1.0));
     const double table_top = layout.object("table").pose.translation().z() + 0.375;
     const bool down = std::abs(X.translation().z() - (table_top + 0.05)) < 0.01;
-    bool held = false;
-    const mjModel* m = world.model();
-    const mjData* d = world.data();
-    for (int c = 0; c < d->ncon; ++c) {
-      const int b1 = m->geom_bodyid[d->contact[c].geom1], b2 = m->geom_bodyid[d->contact[c].geom2];
-      const int other = b1 == cup ? b2 : b2 == cup ? b1 : -1;
-      const char* name = other >= 0 ? mj_id2name(m, mjOBJ_BODY, other) : nullptr;
-      held |= name != nullptr && std::string(name).find("finger") != std::string::npos;
-    }
+    // Held: pinched between both fingers of a gripper (a finger grazing the standing cup after
+    // the release is not holding it).
+    const bool held = world.Pinched(cup);
     const bool placed = tilt < 0.3 && down && !held;
     all.success &= placed;
     std::ostringstream s;

@@ -34,6 +34,12 @@ struct TaskObject {
   bool observable = true;  ///< false: the camera does not report it (the balls in a cup)
   bool mocap = false;      ///< moved kinematically (recordings), not by physics
   bool speckled = false;   ///< a speckled cube texture (for stereo matching in recordings)
+  /// Free bodies: MuJoCo's sliding, torsional and rolling friction (rolling in metres); welded
+  /// bodies use 0.8 0.01 0.001.
+  Eigen::Vector3d friction = Eigen::Vector3d(1.0, 0.02, 0.002);
+  /// MuJoCo's geom priority: a contact takes the friction of its higher-priority geom (equal
+  /// priorities take the larger friction of the two).
+  int contact_priority = 0;
 };
 
 /// A seeded task layout: where everything starts.

@@ -168,6 +168,25 @@ void World::SetGripper(int arm, double opening) {
   mj_forward(m_, d_);
 }
 
+bool World::Pinched(int body) const {
+  for (const robot::ArmDescription& arm : robot_.arms()) {
+    bool a = false, b = false;
+    for (int c = 0; c < d_->ncon; ++c) {
+      const int b1 = m_->geom_bodyid[d_->contact[c].geom1];
+      const int b2 = m_->geom_bodyid[d_->contact[c].geom2];
+      const int other = b1 == body ? b2 : b2 == body ? b1 : -1;
+      if (other < 0) continue;
+      const char* name = mj_id2name(m_, mjOBJ_BODY, other);
+      if (name == nullptr) continue;
+      const std::string n(name);
+      a |= n == arm.name + "_finger_a";
+      b |= n == arm.name + "_finger_b";
+    }
+    if (a && b) return true;
+  }
+  return false;
+}
+
 int World::BodyId(std::string_view name) const {
   const int id = mj_name2id(m_, mjOBJ_BODY, std::string(name).c_str());
   if (id < 0) throw Error(file_.string() + ": no body named \"" + std::string(name) + "\"");

@@ -56,6 +56,9 @@ class World {
   int CameraId(std::string_view name) const;
   /// World pose of a body (ground truth).
   core::SE3 BodyPose(int body) const;
+  /// Whether `body` touches both fingers of one gripper (held in a pinch), from the current
+  /// contacts.
+  bool Pinched(int body) const;
   /// Places a body that has a free joint (ground truth setup; zero velocity).
   void SetFreeBodyPose(int body, const core::SE3& X_WB);
 

@@ -175,7 +175,9 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
         (targets.samples[j].t_source - targets.samples[j - 1].t_source) * options.time_scale;
     P.t[A + j] = P.t[A + j - 1] + std::max(dt, 1e-3);
   }
-  const double t_retreat = std::max(0.4, options.retreat_distance / options.final_approach_speed);
+  const double retreat_length =
+      options.retreat_distance + (targets.set_down ? options.retreat_back : 0.0);
+  const double t_retreat = std::max(0.4, retreat_length / options.final_approach_speed);
   for (int i = 1; i <= R; ++i) P.t[A + M - 1 + i] = P.t[A + M - 1] + t_retreat * i / R;
 
   // --- initial guess -----------------------------------------------------------------------------
@@ -271,12 +273,21 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
       }
     }
   }
-  if (R > 0) {  // retreat: straight up from the release
+  if (R > 0) {
+    // Retreat: straight up from the release, or, after a set-down, back first: the TCP-frame
+    // point `back` ahead along the approach axis stays on the release point (so the TCP has
+    // backed off along its own approach, whatever spin the solve chose), then up.
     const Vector3d release_at = tcp.back()->position;
+    const double back_total = targets.set_down ? options.retreat_back : 0.0;
     for (int i = 1; i <= R; ++i) {
-      const double up = options.retreat_distance * Smooth01(static_cast<double>(i) / R);
-      P.goals.push_back(TcpGoal(A + M - 1 + i, tcp_frame, release_at + Vector3d(0, 0, up),
-                                std::nullopt, {}, r, options.tcp_weight));
+      const double u = static_cast<double>(i) / R;
+      const double back = back_total > 0 ? back_total * Smooth01(std::min(1.0, 2 * u)) : 0.0;
+      const double up =
+          options.retreat_distance * Smooth01(back_total > 0 ? std::max(0.0, 2 * u - 1) : u);
+      FrameGoal g = TcpGoal(A + M - 1 + i, tcp_frame, release_at + Vector3d(0, 0, up), std::nullopt,
+                            {}, r, options.tcp_weight);
+      g.in_frame[0] = Vector3d(0, 0, back);
+      P.goals.push_back(g);
       out.goal_target_sample.push_back(-1);
     }
   }

@@ -20,11 +20,14 @@ struct BuildOptions {
   double approach_speed = 0.4;        ///< [m/s] nominal, for timing the free approach
   double final_approach_speed = 0.1;  ///< [m/s] nominal, pre-grasp to grasp and retreat
   int retreat_samples = 6;            ///< after a release
-  double retreat_distance = 0.08;     ///< [m] back along the approach direction and up
-  double object_weight = 300;         ///< [1/m] object point residuals
-  double tcp_weight = 300;            ///< [1/m] TCP point residuals
-  double axis_radius = 0.2;  ///< [m] object-frame distance of the points that carry orientation
-  bool view = true;          ///< turn the head camera toward the destination during transfer
+  double retreat_distance = 0.08;     ///< [m] up from the release
+  /// [m] after a set-down (InvocationTargets::set_down), first back along the TCP's own approach
+  /// axis, whatever spin the solve chose, before the lift (the palm does not drag the object)
+  double retreat_back = 0.06;
+  double object_weight = 300;  ///< [1/m] object point residuals
+  double tcp_weight = 300;     ///< [1/m] TCP point residuals
+  double axis_radius = 0.2;    ///< [m] object-frame distance of the points that carry orientation
+  bool view = true;            ///< turn the head camera toward the destination during transfer
   Weights weights;
   double clearance_margin = 0.03;
   /// [m] an entity that an arm's TCP targets come this close to (a container it releases into,

@@ -10,6 +10,7 @@
 
 #include "core/assets.h"
 #include "core/error.h"
+#include "grounding/set_down.h"
 #include "skill/candidate.h"
 #include "skill/prepare.h"
 
@@ -219,6 +220,49 @@ TEST(CompileTest, PouringTiltsTowardTheVesselAndReturnsUpright) {
       EXPECT_LT((*s.tcp[0].axis_in_tcp - *t.samples.front().tcp[0].axis_in_tcp).norm(), 1e-9);
     }
   }
+}
+
+// The layout map can carry a set-down beside the tray onto it (the cup starts near the tray, so
+// the map shrinks the demonstration): the set-down keeps the demonstrated gap (up to 0.1 m) to
+// the tray and stays on the table, and only the samples after the pour move.
+TEST(CompileTest, PouringSetsTheCupDownClearOfTheTray) {
+  const scene::Scene base = SceneOf("s5");
+  const assembly::Sequence seq = Assembled("s5", base);
+  const skill::SkillAsset asset = AssetOf(seq.invocations[0]);
+  const double r = Objects().at("cup").size[0];
+  const perception::TrackEntity& tray_src = asset.source_track.entity("tray_0");
+  const double required =
+      std::min(0.1, Footprint::Of(tray_src).Gap(asset.reference.back().position.head<2>()) - r);
+  ASSERT_GT(required, 0.01);  // the demonstration set the cup down beside the tray
+  int pushed = 0;
+  for (double yaw : {0.0, 0.5, 1.0, 1.6, 2.4}) {
+    for (double apart : {0.25, 0.3, 0.35}) {
+      std::vector<scene::Entity> entities = base.entities();
+      for (scene::Entity& e : entities) {
+        if (e.id != "tray_1") continue;
+        const Vector3d cup = base.entity("cup_1").estimate.pose.translation();
+        e.estimate.pose =
+            core::SE3(core::SO3::RotZ(yaw), Vector3d(cup.x() + apart, cup.y() - 0.05, 0.77));
+      }
+      const scene::Scene scene(entities);
+      const InvocationTargets t = CompileInvocation(seq.invocations[0], asset, scene, Objects());
+      EXPECT_TRUE(t.set_down);
+      const Footprint tray = Footprint::Of(scene.entity("tray_1"));
+      const Footprint table = Footprint::Of(scene.entity("table_1"));
+      const Eigen::Vector2d end = t.samples.back().position.head<2>();
+      EXPECT_GE(tray.Gap(end) - r, required - 1e-6) << "yaw " << yaw << ", apart " << apart;
+      EXPECT_GE(table.Depth(end), r - 1e-9);
+      EXPECT_NEAR((t.anchors.g - t.samples.back().position).norm(), 0.0, 1e-12);
+      // The pour itself still happens over the tray.
+      const TargetSample* most = &t.samples.front();
+      for (const TargetSample& k : t.samples) {
+        if (k.axis && most->axis && k.axis->z() < most->axis->z()) most = &k;
+      }
+      EXPECT_LT(tray.Gap(most->position.head<2>()), 0.03);
+      pushed += tray.Gap(end) - r < required + 1e-3;  // moved onto the required gap exactly
+    }
+  }
+  EXPECT_GT(pushed, 0);  // some of these layouts needed the push
 }
 
 // The ablation and the baseline use the raw reconstructed samples of the transport: `direct`
