@@ -231,6 +231,8 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
                  .Add("max_position_sample", source.summary.max_position_sample)
                  .Add("max_angle_error", source.summary.max_angle_error)
                  .Add("max_angle_sample", source.summary.max_angle_sample)
+                 .Add("max_penetration", source.summary.max_penetration)
+                 .Add("max_penetration_what", source.summary.max_penetration_what)
                  .Add("ms", Ms(t0)));
   if (source.summary.status != wholebody::Status::kOk) {
     return "planning failure: " + inv.id + ": " + source.summary.message;
