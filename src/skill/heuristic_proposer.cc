@@ -256,8 +256,12 @@ Proposal ProposeHeuristic(const ObjectTrack& track, const std::string& task,
     double max_tilt = 0;
     std::vector<double> angle(n, 0.0);
     for (std::size_t k = 0; k < n; ++k) {
-      if (track.frames[k].axis)
+      // Frames without an axis (unobserved) hold the last tilt seen, not upright.
+      if (track.frames[k].axis) {
         angle[k] = std::acos(std::clamp(track.frames[k].axis->z(), -1.0, 1.0));
+      } else if (k > 0) {
+        angle[k] = angle[k - 1];
+      }
       if (angle[k] > max_tilt) {
         max_tilt = angle[k];
         k_max = k;
@@ -265,8 +269,16 @@ Proposal ProposeHeuristic(const ObjectTrack& track, const std::string& task,
     }
     if (max_tilt < 0.5) Fail(task, "the cup never tilts more than 30 degrees");
     const std::vector<double> angle_smooth = Smooth(angle);
-    t_interaction = Crossing(t, angle_smooth, k_lift, kTiltedAngle, true);
-    if (!t_interaction || *t_interaction > t[k_max]) Fail(task, "no tilt onset found");
+    // The onset is the last time the tilt rises through the threshold before the pour's peak
+    // (a recovered track's axis can flicker past 5° during the transfer).
+    t_interaction.reset();
+    for (std::size_t k = k_max; k >= std::max<std::size_t>(k_lift, 1); --k) {
+      if (angle_smooth[k - 1] < kTiltedAngle && angle_smooth[k] >= kTiltedAngle) {
+        t_interaction = Crossing(t, angle_smooth, k, kTiltedAngle, true);
+        break;
+      }
+    }
+    if (!t_interaction) Fail(task, "no tilt onset found");
     t_upright = Crossing(t, angle_smooth, k_max, kTiltedAngle, false);
     if (!t_upright) Fail(task, "the cup never returns upright");
     search_stop_from = NearestSample(t, *t_upright);
@@ -297,6 +309,27 @@ Proposal ProposeHeuristic(const ObjectTrack& track, const std::string& task,
       held = velocity(j, 2).norm() < 0.15;
     if (held) hold_end = k0 - 1;  // a release drop; otherwise a hand movement, still in the hold
     break;
+  }
+  // A drop the camera did not see (the object fell behind a container's wall or the hand): the
+  // last unmeasured run of frames across which the object ends ≥ 3 cm lower, straight down, after
+  // being held still. Recovery bridges such a gap by interpolation, too slowly to read as a fall.
+  if (hold_end == n - 1) {
+    for (std::size_t k = n - 1; k > search_stop_from + 8; --k) {
+      if (track.frames[k].measured || !track.frames[k - 1].measured) continue;
+      std::size_t last = k;  // the gap is [k, last]
+      while (last + 1 < n && !track.frames[last + 1].measured) ++last;
+      if (last + 1 >= n) continue;
+      const Vector3d before = track.frames[k - 1].position, after = track.frames[last + 1].position;
+      const bool fell = before.z() - after.z() > 0.03 && (after - before).head<2>().norm() < 0.02;
+      bool held = fell;
+      for (std::size_t j = k >= 6 ? k - 6 : 0; j + 2 < k && held; ++j)
+        held = velocity(j, 2).norm() < 0.15;
+      if (held) {
+        hold_end = k - 1;
+        break;
+      }
+      if (fell) break;  // moved while falling: the latest descent is not a release
+    }
   }
   if (hold_end < search_stop_from + 6)
     Fail(task, "the object never comes to rest after the final interaction");

@@ -50,6 +50,48 @@ TEST(HeuristicProposerTest, FindsPhaseBoundariesWithinATenthOfASecond) {
   }
 }
 
+// Recovery bridges a drop it could not see (the object fell behind the container's wall) by
+// interpolation, too slow to read as a fall: the unmeasured descent after the hold still ends the
+// transport. And a recovered cup's axis flickering past 5° during the transfer does not start
+// the pour early.
+TEST(HeuristicProposerTest, UnseenDropsAndAxisFlickerKeepTheBoundaries) {
+  for (std::uint64_t seed = 0; seed < 10; ++seed) {
+    Demo demo = GenerateDemo("tape_placement", seed);
+    auto& frames = demo.track.frames;
+    std::size_t a = 0;  // the first frame after the release, and the first one down (within 1 cm)
+    while (a < frames.size() && frames[a].t < *demo.truth.release) ++a;
+    const double rest = frames.back().position.z();
+    std::size_t b = a;
+    while (b < frames.size() && frames[b].position.z() > rest + 0.01) ++b;
+    ASSERT_TRUE(a > 0 && b > a + 2 && b < frames.size()) << "seed " << seed << ": no fall";
+    for (std::size_t k = a; k < b; ++k) {
+      const double w = static_cast<double>(k - a + 1) / static_cast<double>(b - a + 1);
+      frames[k].position = (1 - w) * frames[a - 1].position + w * frames[b].position;
+      frames[k].measured = false;
+    }
+    const Proposal p = ProposeHeuristic(demo.track, "tape_placement", test::Objects());
+    EXPECT_LE(std::abs(frames[p.transport_last_sample].t - demo.truth.stop), 0.1)
+        << "tape_placement seed " << seed;
+  }
+  for (std::uint64_t seed = 0; seed < 10; ++seed) {
+    Demo demo = GenerateDemo("pouring", seed);
+    auto& frames = demo.track.frames;
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      const double t = frames[k].t;
+      if (t > demo.truth.lift_end + 0.3 && t < demo.truth.interaction_start - 0.4 &&
+          frames[k].axis) {
+        frames[k].axis = Eigen::Vector3d(0.14, 0.0, 0.99).normalized();  // 8° for a moment
+        if (t > demo.truth.lift_end + 0.4) break;
+      }
+    }
+    const Proposal p = ProposeHeuristic(demo.track, "pouring", test::Objects());
+    EXPECT_LE(
+        std::abs(frames[p.adaptation.interaction_start_sample].t - demo.truth.interaction_start),
+        0.1)
+        << "pouring seed " << seed;
+  }
+}
+
 TEST(HeuristicProposerTest, ProposesWhatEachTaskNeeds) {
   const Demo wiping = GenerateDemo("wiping", 3);
   const Proposal w = ProposeHeuristic(wiping.track, "wiping", test::Objects());
