@@ -1,28 +1,28 @@
 #!/usr/bin/env bash
 # Regenerates everything SAKI ships that a command makes, from fixed seeds:
-#   assets/demos/<task>.track.json    object tracks: for can_disposal, tape_placement and pouring
-#                                     recovered from a recorded stereo demonstration (saki
-#                                     record-demo, seed 1, 640x480 at 30 Hz; then saki recover);
-#                                     for wiping the scripted demonstration itself (saki
-#                                     demo-track, seed 1): the eraser's recovery does not meet its
-#                                     accuracy yet (docs/perception.md)
+#   assets/demos/<task>.track.json    scripted demonstrations (saki demo-track, seed 1)
 #   assets/skills/<task>.skill.json   their prepared skills (saki prepare, heuristic proposer)
 #   docs/schemas/<format>.schema.json the published JSON Schemas (saki schema)
-# The recordings go to a temporary folder (RECORDINGS=DIR keeps them there).
-# Usage: scripts/regenerate-assets.sh [path/to/saki]   (default build/bin/saki)
+# With RECOVERED=1 the can_disposal, tape_placement and pouring tracks are instead recovered from
+# recorded stereo demonstrations (saki record-demo, seed 1, 640x480 at 30 Hz, into
+# out/recordings/<task> or RECORDINGS=DIR; then saki recover) — the paper's loop from video to
+# skill; wiping stays scripted (the eraser's recovery is not accurate enough yet). The bundled
+# assets are not these yet: see docs/perception.md for why.
+# Usage: [RECOVERED=1] scripts/regenerate-assets.sh [path/to/saki]   (default build/bin/saki)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SAKI=${1:-build/bin/saki}
 SEED=1
-RECORDINGS=${RECORDINGS:-$(mktemp -d)}
+RECORDINGS=${RECORDINGS:-out/recordings}
 declare -A OBJECT=([can_disposal]=can_0 [tape_placement]=tape_0 [pouring]=cup_0)
-for task in can_disposal tape_placement pouring; do
-  "$SAKI" record-demo --task "$task" --seed "$SEED" -o "$RECORDINGS/$task"
-  "$SAKI" recover "$RECORDINGS/$task" --object "${OBJECT[$task]}" \
-    -o "assets/demos/$task.track.json" --truth "$RECORDINGS/$task/ground_truth.track.json"
-done
-"$SAKI" demo-track --task wiping --seed "$SEED" -o "assets/demos/wiping.track.json"
 for task in can_disposal tape_placement wiping pouring; do
+  if [[ "${RECOVERED:-0}" == 1 && -n "${OBJECT[$task]:-}" ]]; then
+    "$SAKI" record-demo --task "$task" --seed "$SEED" -o "$RECORDINGS/$task"
+    "$SAKI" recover "$RECORDINGS/$task" --object "${OBJECT[$task]}" \
+      -o "assets/demos/$task.track.json" --truth "$RECORDINGS/$task/ground_truth.track.json"
+  else
+    "$SAKI" demo-track --task "$task" --seed "$SEED" -o "assets/demos/$task.track.json"
+  fi
   "$SAKI" prepare --track "assets/demos/$task.track.json" --task "$task" \
     -o "assets/skills/$task.skill.json"
 done
