@@ -149,6 +149,28 @@ TEST_F(BackendTest, GripperCommandsAndSettling) {
   }
 }
 
+// The fingers travel at the gripper's speed (0.1 m/s of opening by default), from where they are.
+TEST_F(BackendTest, GrippersMoveAtTheirSpeed) {
+  robot::TimedPlan plan =
+      RestToRestPlan({world_.Configuration(), world_.Configuration()}, {2.0}, backend_.now());
+  plan.id = 6;
+  const double t0 = backend_.now();
+  plan.gripper = {{0.1, 0, 0.0}, {1.5, 0, 0.1}};
+  const double open = world_.GripperOpening(0);
+  ASSERT_NEAR(open, 0.1, 1e-6);
+  backend_.Send(plan, t0);
+  backend_.Advance(0.1 + 0.3);  // 0.3 s of closing: 3 cm at 0.1 m/s
+  EXPECT_NEAR(world_.GripperOpening(0), open - 0.03, 0.004);
+  backend_.Advance(1.3);  // closed by now (1 s for 10 cm) and reopening for 0.2 s
+  EXPECT_NEAR(world_.GripperOpening(0), 0.02, 0.004);
+  backend_.Advance(1.0);
+  EXPECT_NEAR(world_.GripperOpening(0), 0.1, 0.002);
+  MujocoBackend::Options bad;
+  bad.gripper_speed = 0;
+  EXPECT_THAT([&] { MujocoBackend b(world_, bad); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("gripper_speed must be finite and > 0")));
+}
+
 TEST_F(BackendTest, StopHoldsAndDropsPlans) {
   backend_.Send(Motion(1, 0.0), 0.0);
   backend_.Advance(1.0);
