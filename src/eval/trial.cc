@@ -83,25 +83,19 @@ TrialResult RunTrial(const TrialOptions& o) {
     for (const sim::TaskObject& obj : layout.objects) {
       if (obj.free) free_bodies.emplace_back(obj.body, world.BodyId(obj.body));
     }
+    double next_truth = 0;  // every 0.1 s of robot time, scans included
+    options.on_tick = [&, next_truth](const robot::RobotState& state) mutable {
+      if (state.time + 1e-9 < next_truth) return;
+      next_truth = state.time + 0.1;
+      write_truth();
+    };
   }
   if (!o.render.empty()) {
     std::filesystem::create_directories(o.render);
     renderer = std::make_unique<sim::Renderer>(world.model(), 320, 240);
-  }
-  if (renderer || trace) {
-    // Periodic calls come every 0.1 s when tracing; frames keep the render period.
-    const double frame_period = o.render_every;
-    options.key_period =
-        trace ? (frame_period > 0 ? std::min(0.1, frame_period) : 0.1) : frame_period;
-    double next_frame = 0;
-    options.on_key_moment = [&, frame_period, next_frame](const robot::RobotState& state,
-                                                          const std::string& label) mutable {
-      write_truth();
-      const bool periodic = label.rfind("t = ", 0) == 0;
-      if (!periodic || (frame_period > 0 && state.time + 1e-9 >= next_frame)) {
-        if (periodic) next_frame = state.time + frame_period;
-        snapshot(label);
-      }
+    options.key_period = o.render_every;
+    options.on_key_moment = [&](const robot::RobotState&, const std::string& label) {
+      snapshot(label);
     };
   }
   execution::Executive executive(world.robot(), backend, camera, log, options);

@@ -132,6 +132,7 @@ bool Executive::Tick(robot::RobotState* state) {
     }
   }
   LogEvents(*state);
+  if (options_.on_tick) options_.on_tick(*state);
   if (state->time >= next_state_log_) {  // the robot's path, for `saki log plot`
     next_state_log_ = state->time + options_.state_log_period;
     LogRecord r("state", state->time);

@@ -45,6 +45,8 @@ struct ExecutiveOptions {
   /// command, each invocation's end, the run's end) with the robot's state and a label.
   std::function<void(const robot::RobotState&, const std::string&)> on_key_moment;
   double key_period = 0;  ///< [s] also call on_key_moment this often while executing (0: never)
+  /// Called after every tick's robot report, scans included (e.g. to trace the simulation).
+  std::function<void(const robot::RobotState&)> on_tick;
   double state_log_period = 0.1;  ///< [s] between "state" records (base pose, TCP positions)
   EstimatorOptions estimator = DefaultEstimator();
   static EstimatorOptions DefaultEstimator() {
