@@ -13,7 +13,6 @@ namespace {
 
 using Eigen::Matrix3d;
 using Eigen::Quaterniond;
-using Eigen::Vector2d;
 using Eigen::Vector3d;
 using skill::ContactEventKind;
 using skill::RoleKind;

@@ -1,44 +1,35 @@
 #include "grounding/set_down.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numbers>
 
 #include "core/format.h"
 
 namespace saki::grounding {
-namespace {
 
 using Eigen::Vector2d;
 
-double YawOf(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
-
-Vector2d Rotate(const Vector2d& v, double yaw) {
-  const double c = std::cos(yaw), s = std::sin(yaw);
-  return {c * v.x() - s * v.y(), s * v.x() + c * v.y()};
-}
-
-}  // namespace
-
 double Footprint::Gap(const Vector2d& p) const {
-  const Vector2d d = p - centre;
-  if (radius > 0) return std::max(0.0, d.norm() - radius);
-  const Vector2d local = Rotate(d, -yaw).cwiseAbs() - half;
-  return local.cwiseMax(0.0).norm();
+  const Vector2d local = pose.Inverse() * p;
+  if (radius > 0) return std::max(0.0, local.norm() - radius);
+  return (local.cwiseAbs() - half).cwiseMax(0.0).norm();
 }
 
 double Footprint::Depth(const Vector2d& p) const {
-  const Vector2d d = p - centre;
-  if (radius > 0) return radius - d.norm();
-  const Vector2d local = Rotate(d, -yaw).cwiseAbs() - half;
-  if (local.x() <= 0 && local.y() <= 0) return -local.maxCoeff();
-  return -local.cwiseMax(0.0).norm();
+  const Vector2d local = pose.Inverse() * p;
+  if (radius > 0) return radius - local.norm();
+  const Vector2d out = local.cwiseAbs() - half;
+  if (out.x() <= 0 && out.y() <= 0) return -out.maxCoeff();
+  return -out.cwiseMax(0.0).norm();
 }
 
 Footprint Footprint::Of(const scene::Entity& e) {
   Footprint f;
   const core::SE3& X = e.estimate.pose;
-  f.centre = X.translation().head<2>();
-  f.yaw = YawOf(X.rotation().matrix());
+  f.pose = core::SE2::FromSE3(X);
   const Eigen::VectorXd& s = e.geometry.size;
   switch (e.geometry.shape) {
     case scene::Shape::kBox:
@@ -59,8 +50,7 @@ Footprint Footprint::Of(const scene::Entity& e) {
 
 Footprint Footprint::Of(const perception::TrackEntity& e) {
   Footprint f;
-  f.centre = e.pose.translation().head<2>();
-  f.yaw = YawOf(e.pose.rotation().matrix());
+  f.pose = core::SE2::FromSE3(e.pose);
   f.half = 0.5 * e.size.head<2>();
   f.top = e.pose.translation().z() + 0.5 * e.size.z();
   return f;
@@ -77,15 +67,16 @@ SetDownShift FindSetDownShift(const SetDownRequest& q) {
     out.found = true;
     return out;
   }
-  Vector2d radial = q.release - q.reference.centre;
+  Vector2d radial = q.release - q.reference.pose.translation();
   if (radial.norm() < 1e-9) radial = Vector2d::UnitX();
   radial.normalize();
   // The gap grows monotonically along a ray leaving a convex footprint: bisect for the shortest
   // shift in each direction (the reference's size bounds it).
   const double reach = q.reference.half.norm() + q.reference.radius + need + 1.0;
   double best = std::numeric_limits<double>::infinity();
-  for (double turn : {0.0, 0.3, -0.3, 0.6, -0.6, 0.9, -0.9, 1.2, -1.2, 1.5708, -1.5708}) {
-    const Vector2d u = Rotate(radial, turn);
+  constexpr double kQuarter = std::numbers::pi / 2;
+  for (double turn : {0.0, 0.3, -0.3, 0.6, -0.6, 0.9, -0.9, 1.2, -1.2, kQuarter, -kQuarter}) {
+    const Vector2d u = Eigen::Rotation2Dd(turn) * radial;
     if (!clear(q.release + reach * u)) continue;
     double lo = 0, hi = reach;
     for (int i = 0; i < 50; ++i) {

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include "core/se2.h"
 #include "perception/track.h"
 #include "scene/scene.h"
 
@@ -15,11 +16,10 @@
 /// the support it started on.
 namespace saki::grounding {
 
-/// An entity's footprint seen from above: a rectangle (half extents, turned by `yaw` about z) or,
-/// when `radius` > 0, a disk.
+/// An entity's footprint seen from above: a rectangle (half extents in the frame `pose`) or, when
+/// `radius` > 0, a disk about its origin.
 struct Footprint {
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-  double yaw = 0;                                  ///< [rad]
+  core::SE2 pose;                                  ///< centre and heading, world
   Eigen::Vector2d half = Eigen::Vector2d::Zero();  ///< [m] rectangle half extents
   double radius = 0;                               ///< [m] > 0: a disk
   double top = 0;                                  ///< [m] height of its top face

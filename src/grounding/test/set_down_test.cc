@@ -13,8 +13,7 @@ using ::testing::HasSubstr;
 
 Footprint Rect(Vector2d centre, double yaw, Vector2d size, double top = 0.77) {
   Footprint f;
-  f.centre = centre;
-  f.yaw = yaw;
+  f.pose = core::SE2(centre, yaw);
   f.half = 0.5 * size;
   f.top = top;
   return f;
@@ -29,7 +28,6 @@ TEST(FootprintTest, GapAndDepthOfATurnedRectangleAndADisk) {
   EXPECT_NEAR(r.Depth({1.05, 2.1}), 0.05, 1e-12);
   EXPECT_NEAR(r.Depth({1.0, 2.3}), -0.1, 1e-12);
   Footprint d;
-  d.centre = {0, 0};
   d.radius = 0.1;
   EXPECT_NEAR(d.Gap({0.3, 0.4}), 0.4, 1e-12);
   EXPECT_NEAR(d.Depth({0.03, 0.04}), 0.05, 1e-12);
