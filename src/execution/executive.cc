@@ -219,9 +219,25 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
   request.Add("invocation", inv.id).Add("kind", "initial");
   for (const auto& [id, rev] : targets.consumed) request.Add("consumed:" + id, rev);
   log_.Write(request);
+  // An idle arm folds out of the way unless it holds something (its gripper is closed).
+  wholebody::SolveOptions solve_options = options_.solve;
+  auto named = [](const std::optional<skill::ArmChoice>& c) {
+    return !c                               ? ""
+           : *c == skill::ArmChoice::kLeft  ? "left"
+           : *c == skill::ArmChoice::kRight ? "right"
+                                            : "";
+  };
+  for (std::size_t a = 0; a < model_.arms().size(); ++a) {
+    const std::string& name = model_.arms()[a].name;
+    const bool working = name == named(targets.arm) || name == named(targets.supporting_arm);
+    if (!working && a < state.gripper_opening.size() &&
+        state.gripper_opening[a] < 0.5 * model_.arms()[a].max_opening) {
+      solve_options.build.stow_idle_arms = false;
+    }
+  }
   const auto t0 = std::chrono::steady_clock::now();
   wholebody::InvocationPlan source =
-      wholebody::Solve(model_, targets, estimator_.scene(), state.z, options_.solve);
+      wholebody::Solve(model_, targets, estimator_.scene(), state.z, solve_options);
   result.initial_solve_ms += Ms(t0);
   log_.Write(LogRecord("solve_result", robot_.now())
                  .Add("invocation", inv.id)

@@ -464,6 +464,23 @@ std::vector<Pose> ColdStarts(const ObjectShape& s, const std::vector<Vector3d>& 
     Pose turned = p;  // the cloud's long extent may be the box's second side
     turned.R = R * Exp(Vector3d(0, 0, 0.5 * M_PI));
     starts.push_back(turned);
+    // Lying any way (pressed against a wall, tilted in the hand): the longest box side along
+    // the cloud's longest extent, the thinnest extent (the normal of the face most seen) along
+    // the box's thinnest or its middle side.
+    const Vector3d longest = axes.eigenvectors().col(2), thinnest = axes.eigenvectors().col(0);
+    int order[3] = {0, 1, 2};  // box axes by size, smallest first
+    std::sort(order, order + 3, [&](int a, int b) { return s.size[a] < s.size[b]; });
+    for (const int normal_axis : {order[0], order[1]}) {
+      Matrix3d Rp = Matrix3d::Zero();
+      Rp.col(order[2]) = longest;
+      Rp.col(normal_axis) = thinnest;
+      const int third = 3 - order[2] - normal_axis;
+      Rp.col(third) = Rp.col((third + 1) % 3).cross(Rp.col((third + 2) % 3));
+      Pose q;
+      q.R = Rp;
+      q.centre = p.centre;
+      starts.push_back(q);
+    }
   }
   return starts;
 }

@@ -71,6 +71,9 @@ class CustomReader {
     }
     return v;
   }
+  bool HasNumeric(const std::string& name) const {
+    return mj_name2id(&m_, mjOBJ_NUMERIC, name.c_str()) >= 0;
+  }
   [[noreturn]] void Fail(const std::string& what) const {
     throw Error(source_ + ": robot description: " + what);
   }
@@ -189,11 +192,15 @@ Model Model::FromMjModel(const mjModel& m, std::string source) {
     model.max_acceleration_.segment(arm.first_index, arm.dof()) =
         custom.Numbers(prefix + "max_acceleration", arm.dof());
     arm.home = custom.Numbers(prefix + "home", arm.dof());
-    for (int k = 0; k < arm.dof(); ++k) {
-      const int i = arm.first_index + k;
-      if (arm.home[k] < model.lower_[i] || arm.home[k] > model.upper_[i]) {
-        custom.Fail(prefix + "home: joint \"" + arm.joint_names[k] + "\" rest value " +
-                    std::to_string(arm.home[k]) + " is outside its range");
+    arm.stow =
+        custom.HasNumeric(prefix + "stow") ? custom.Numbers(prefix + "stow", arm.dof()) : arm.home;
+    for (const auto& [entry, posture] : {std::pair{"home", &arm.home}, {"stow", &arm.stow}}) {
+      for (int k = 0; k < arm.dof(); ++k) {
+        const int i = arm.first_index + k;
+        if ((*posture)[k] < model.lower_[i] || (*posture)[k] > model.upper_[i]) {
+          custom.Fail(prefix + entry + ": joint \"" + arm.joint_names[k] + "\" value " +
+                      std::to_string((*posture)[k]) + " is outside its range");
+        }
       }
     }
   }

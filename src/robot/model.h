@@ -40,6 +40,10 @@ struct ArmDescription {
   std::vector<std::string> finger_joints;  ///< MJCF slide joints of the fingers
   double max_opening = 0;                  ///< [m] distance between the pads when fully open
   Eigen::VectorXd home;                    ///< [rad] rest posture of the arm joints
+  /// [rad] posture while the other arm works alone (`saki:arm:<name>:stow`, default `home`):
+  /// folded in over the chassis, clear of the furniture the robot drives up to and of the head
+  /// cameras' view
+  Eigen::VectorXd stow;
   int dof() const { return static_cast<int>(joint_names.size()); }
 };
 

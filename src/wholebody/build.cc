@@ -182,6 +182,17 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
 
   // --- initial guess -----------------------------------------------------------------------------
   const Eigen::VectorXd home = model.HomeConfiguration();
+  Eigen::VectorXd stow = home;
+  std::vector<int> idle;  // z entries of the arms that are not variables
+  for (const robot::ArmDescription& a : model.arms()) {
+    stow.segment(a.first_index, a.dof()) = a.stow;
+    if (!options.stow_idle_arms) continue;
+    for (int i = 0; i < a.dof(); ++i) {
+      if (!std::binary_search(P.dofs.begin(), P.dofs.end(), a.first_index + i)) {
+        idle.push_back(a.first_index + i);
+      }
+    }
+  }
   P.z_init.assign(K, z_start);
   for (int k = 1; k < K; ++k) {
     Eigen::VectorXd& z = P.z_init[k];
@@ -203,6 +214,8 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
       const int d = P.dofs[i];
       if (d >= 3) z[d] = z_start[d] + arm_blend * (home[d] - z_start[d]);
     }
+    // Idle arms: not variables; their entries are the path they follow (retimed with the rest).
+    for (int d : idle) z[d] = z_start[d] + arm_blend * (stow[d] - z_start[d]);
   }
   for (int k = 0; k < K; ++k) {
     out.progress[k] = k < A       ? -1.0 + static_cast<double>(k) / A
@@ -230,12 +243,42 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
     const Vector3d approach_E = Vector3d::UnitZ();
     approach_axes.emplace_back(approach_E, approach_W);
   }
-  for (int i = 0; i < Pn; ++i) {  // pre-grasp (k = A − Pn) to just before the grasp
+  // Where the object's origin sits in the TCP frame once grasped. Off the TCP (a rim grasp) it
+  // also fixes the spin about the approach axis that a symmetric object leaves free: the straight
+  // final approach carries it, so the fingers arrive turned as they will grasp instead of turning
+  // about the TCP beside the object.
+  const Vector3d object_in_tcp = X_EO.translation();
+  const Vector3d tcp_to_object = (targets.samples.front().position - grasp.position).normalized();
+  const bool spin_from_object = !R_grasp && object_in_tcp.norm() > 1e-3 &&
+                                (targets.samples.front().position - grasp.position).norm() > 1e-3 &&
+                                options.guide_weight > 0;
+  const int G = options.guide_weight > 0 ? std::clamp(options.guide_samples, 0, A - Pn - 1) : 0;
+  for (int i = -G; i < Pn; ++i) {  // guided free approach, pre-grasp (i = 0) to the grasp
     const int k = A - Pn + i;
-    const double back = options.pregrasp_distance * (1.0 - static_cast<double>(i) / Pn);
-    P.goals.push_back(TcpGoal(k, tcp_frame, grasp.position - back * approach_W, R_grasp,
-                              approach_axes, r, options.tcp_weight));
+    const double back = i < 0 ? options.pregrasp_distance * (1.0 - static_cast<double>(i) / G)
+                              : options.pregrasp_distance * (1.0 - static_cast<double>(i) / Pn);
+    FrameGoal g = TcpGoal(k, tcp_frame, grasp.position - back * approach_W, R_grasp, approach_axes,
+                          r, i < 0 ? options.guide_weight : options.tcp_weight);
+    if (i < 0) g.term = Term::kApproachGuide;
+    // The spin, as a guide (an axis pair: the TCP → object direction at the axis radius): with
+    // the pre-grasp's full weight it overconstrains the approach at the edge of reach.
+    FrameGoal spin = g;
+    spin.term = Term::kApproachGuide;
+    spin.weight = options.guide_weight;
+    spin.count = 2;
+    spin.in_frame[1] = r * object_in_tcp.normalized();
+    spin.target[1] = g.target[0] + r * tcp_to_object;
+    if (i < 0 && spin_from_object && g.count < static_cast<int>(g.in_frame.size())) {
+      g.in_frame[g.count] = spin.in_frame[1];
+      g.target[g.count] = spin.target[1];
+      ++g.count;
+    }
+    P.goals.push_back(g);
     out.goal_target_sample.push_back(-1);
+    if (i >= 0 && spin_from_object) {
+      P.goals.push_back(spin);
+      out.goal_target_sample.push_back(-1);
+    }
   }
   // The grasp itself carries the approach axis too, so the TCP arrives as it approached.
   P.goals.push_back(
@@ -323,7 +366,8 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
   P.spheres = collision.spheres;
   P.body_boxes = collision.body_boxes;
   P.self_pairs = collision.self_pairs;
-  // The manipulated entity moves with the gripper, so it is no obstacle: it is the one bound to
+  // The manipulated entity moves with the gripper, so it is an obstacle only over the free
+  // approach: it is the one bound to
   // the role the schedule attaches (wherever its estimate is now — a replan after the grasp sees
   // it in the gripper), else the entity at the start anchor.
   std::string manipulated;
@@ -369,7 +413,8 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
   const unsigned other_gripper =
       1u << (left ? Problem::kGroupRightGripper : Problem::kGroupLeftGripper);
   for (const scene::Entity& e : scene.entities()) {
-    if (e.id == manipulated) continue;
+    const bool is_manipulated = e.id == manipulated;
+    if (is_manipulated && options.pregrasp_samples >= A) continue;
     Box box;
     box.pose = e.estimate.pose;
     box.name = e.id;
@@ -384,6 +429,14 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
       case scene::Shape::kSphere:
         box.half_size = Vector3d::Constant(size[0]);
         break;
+    }
+    if (is_manipulated) {
+      // Until the pre-grasp the object is in the way like any entity (the free approach must not
+      // swing the fingers through it); from the straight final approach on the gripper closes in
+      // on it, and after the grasp it moves with the gripper.
+      box.last_sample = A - options.pregrasp_samples - 1;
+      P.obstacles.push_back(box);
+      continue;
     }
     // The supporting arm holds still next to its support through the support interval.
     if (targets.supporting_arm && near_targets(box, *targets.supporting_arm).second >= 0) {

@@ -13,10 +13,18 @@
 namespace saki::wholebody {
 
 struct BuildOptions {
-  double time_scale = 1.0;            ///< robot seconds per demonstration second over the transport
-  int approach_samples = 20;          ///< from the start to the grasp, the grasp excluded
-  int pregrasp_samples = 6;           ///< of those, the straight final approach
-  double pregrasp_distance = 0.10;    ///< [m] back along the approach direction
+  double time_scale = 1.0;          ///< robot seconds per demonstration second over the transport
+  int approach_samples = 20;        ///< from the start to the grasp, the grasp excluded
+  int pregrasp_samples = 6;         ///< of those, the straight final approach
+  double pregrasp_distance = 0.10;  ///< [m] back along the approach direction
+  /// Approach guides (Term::kApproachGuide, weak and not measured): the last `guide_samples`
+  /// free-approach samples are pulled onto the approach line from twice the pre-grasp distance
+  /// in, and where the grasp leaves the spin about the approach axis free (a rim grasp of a
+  /// symmetric object) the straight final approach is pulled to the grasp's spin (the fingers
+  /// arrive turned as they will close instead of turning beside the object). guide_weight [1/m]
+  /// 0 turns both off.
+  int guide_samples = 3;
+  double guide_weight = 10;
   double approach_speed = 0.4;        ///< [m/s] nominal, for timing the free approach
   double final_approach_speed = 0.1;  ///< [m/s] nominal, pre-grasp to grasp and retreat
   int retreat_samples = 6;            ///< after a release
@@ -28,6 +36,11 @@ struct BuildOptions {
   double tcp_weight = 300;     ///< [1/m] TCP point residuals
   double axis_radius = 0.2;    ///< [m] object-frame distance of the points that carry orientation
   bool view = true;            ///< turn the head camera toward the destination during transfer
+  /// An arm that neither manipulates nor supports moves from where it starts to its stow posture
+  /// (robot::ArmDescription::stow) over the free approach and holds it; otherwise it stays where
+  /// it started (at home its gripper hangs at table height ahead of the chassis). Turn off while
+  /// that arm holds something.
+  bool stow_idle_arms = true;
   Weights weights;
   double clearance_margin = 0.03;
   /// [m] an entity that an arm's TCP targets come this close to (a container it releases into,
@@ -63,10 +76,11 @@ Eigen::Vector3d RestTcpInBase(const robot::Model& model, int arm);
 /// the object path: an approach (free, then straight in from the pre-grasp along the grasp's
 /// approach direction with TCP pose targets), the transport (object point residuals on the
 /// supported components, through the prepared attachment; the supporting arm's TCP targets), and,
-/// after a release, a retreat. Scene entities other than the manipulated object are clearance
-/// boxes; the gripper of an arm does not test against entities it works at (within 0.15 m of its
-/// targets). Throws saki::Error on targets that do not fit the robot (an arm it does not have, a
-/// sample without the manipulating arm's TCP target).
+/// after a release, a retreat. An arm that is neither (the idle arm) moves to its stow posture over
+/// the free approach (BuildOptions::stow_idle_arms). Scene entities other than the manipulated
+/// object are clearance boxes; the gripper of an arm does not test against entities it works at
+/// (within 0.15 m of its targets). Throws saki::Error on targets that do not fit the robot (an arm
+/// it does not have, a sample without the manipulating arm's TCP target).
 InvocationProblem BuildInvocationProblem(const robot::Model& model,
                                          const grounding::InvocationTargets& targets,
                                          const scene::Scene& scene, const Eigen::VectorXd& z_start,

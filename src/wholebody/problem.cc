@@ -34,6 +34,8 @@ const char* TermName(Term term) {
       return "view";
     case Term::kBaseVelocityLimit:
       return "base_velocity_limit";
+    case Term::kApproachGuide:
+      return "approach_guide";
     case Term::kCount:
       break;
   }

@@ -35,6 +35,9 @@ enum class Term {
   kSelfClearance,      ///< arm spheres against the other arm and the robot's own body
   kView,               ///< head camera toward an entity during adjustable transfer
   kBaseVelocityLimit,  ///< base-frame speed beyond the limit at the nominal timing
+  /// weak TCP pose targets that extend the straight final approach back into the free approach
+  /// (the gripper comes in from behind the pre-grasp, turned as it will grasp); not measured
+  kApproachGuide,
   kCount
 };
 inline constexpr int kTermCount = static_cast<int>(Term::kCount);

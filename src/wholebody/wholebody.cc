@@ -36,6 +36,14 @@ const char* StatusName(Status status) {
 
 namespace {
 
+// Whether a build guides the free approach onto the approach line (BuildOptions::guide_weight).
+bool Guided(const BuildOptions& build) { return build.guide_weight > 0; }
+BuildOptions Unguided(BuildOptions build) {
+  build.guide_samples = 0;
+  build.guide_weight = 0;
+  return build;
+}
+
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
@@ -387,12 +395,13 @@ InvocationPlan Solve(const robot::Model& model, const grounding::InvocationTarge
   bool have = false;
   int tried = 0;
   double t_build = 0, t_seed = 0, t_solve = 0, t_measure = 0;
-  auto try_offsets = [&](const std::vector<double>& offsets) {
+  auto try_offsets = [&](const std::vector<double>& offsets, const BuildOptions& build) {
     for (const double offset : offsets) {
       InvocationPlan candidate;
       auto t0 = std::chrono::steady_clock::now();
       candidate.problem =
-          BuildInvocationProblem(model, targets, scene, z_start, toward + offset, options.build);
+          BuildInvocationProblem(model, targets, scene, z_start, toward + offset, build);
+      candidate.summary.guided = Guided(build);
       t_build += Seconds(t0);
       t0 = std::chrono::steady_clock::now();
       if (options.sequential_seed) SeedSequentially(&candidate.problem.problem, options.solver);
@@ -413,8 +422,15 @@ InvocationPlan Solve(const robot::Model& model, const grounding::InvocationTarge
       }
     }
   };
-  try_offsets(options.yaw_offsets);
-  if (best.summary.status != Status::kOk) try_offsets(options.fallback_yaw_offsets);
+  try_offsets(options.yaw_offsets, options.build);
+  if (best.summary.status != Status::kOk) try_offsets(options.fallback_yaw_offsets, options.build);
+  // The guides pull the free approach onto the approach line; at the edge of reach that can
+  // leave the solve in a worse local minimum than without them.
+  if (best.summary.status != Status::kOk && Guided(options.build)) {
+    const BuildOptions unguided = Unguided(options.build);
+    try_offsets(options.yaw_offsets, unguided);
+    if (best.summary.status != Status::kOk) try_offsets(options.fallback_yaw_offsets, unguided);
+  }
   best.summary.candidates_tried = tried;
   const auto t_retime = std::chrono::steady_clock::now();
   best.plan = TimePath(model, best.z, best.problem.gripper, VectorXd::Zero(model.nz()),
@@ -442,8 +458,12 @@ InvocationPlan Replan(const robot::Model& model, const InvocationPlan& source,
                         std::to_string(K - 2) + "]");
   InvocationPlan out;
   auto t0 = std::chrono::steady_clock::now();
-  out.problem = BuildInvocationProblem(model, targets, scene, source.z[0], source.summary.base_yaw,
-                                       options.build);
+  // The same formulation as the source (guided or not), so that its path is the warm start of
+  // the same problem.
+  out.problem =
+      BuildInvocationProblem(model, targets, scene, source.z[0], source.summary.base_yaw,
+                             source.summary.guided ? options.build : Unguided(options.build));
+  out.summary.guided = source.summary.guided && Guided(options.build);
   Problem& P = out.problem.problem;
   if (P.K() != K) {
     throw Error(what + ": the revised targets make " + std::to_string(P.K()) +

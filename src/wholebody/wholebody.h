@@ -44,6 +44,9 @@ struct Summary {
   std::string max_penetration_what;  ///< "sphere in entity"
   double max_bound_violation = 0;    ///< [rad or m] by construction 0
   int candidates_tried = 0;
+  /// The kept candidate guides its free approach onto the approach line (BuildOptions::
+  /// guide_samples); false: the unguided fallback, tried when no guided candidate was feasible.
+  bool guided = false;
   double base_yaw = 0;  ///< the initial heading of the kept candidate
   double seconds = 0;   ///< solve (all candidates) and retiming
   /// Where the time went, over all candidates: building the problems, seeding, the banded
@@ -72,9 +75,10 @@ struct SolveOptions {
   bool sequential_seed = true;
   /// Levenberg–Marquardt iterations a replacement plan (Replan) may take; 0: as many as
   /// `solver.max_iterations`. A replan starts from the source plan, which met the previous
-  /// targets, so one iteration absorbs a revision of a few centimetres (the bundled can disposal
-  /// with ±4 cm destination shifts: within 2 mm and 0.017 rad, about as close as converging
-  /// fully) in bounded time. The executive's next replan starts from this one's result, so
+  /// targets, so one iteration absorbs most of a revision of a few centimetres (the bundled can
+  /// disposal with 4–6 cm destination shifts: within 2–9 mm depending on the direction) in
+  /// bounded time; the executive runs the replan to convergence when one iteration leaves it
+  /// `not_converged`. The executive's next replan starts from this one's result, so
   /// successive replans keep improving it (a real-time iteration scheme). The result is judged
   /// on its target errors like any solve: a revision too large for the iterations allowed ends
   /// `not_converged`.
@@ -92,7 +96,8 @@ struct InvocationPlan {
 };
 
 /// Solves one invocation's targets from the measured start configuration `z_start` (the plan's
-/// first sample, kept exactly): tries the base approach candidates, keeps the best feasible, and
+/// first sample, kept exactly): tries the base approach candidates (headings; then, when none is
+/// feasible, the same without approach guides), keeps the best feasible, and
 /// retimes the path under the model's velocity and acceleration limits from rest. Throws
 /// saki::Error on malformed input; an unreachable target is a status, not an exception.
 InvocationPlan Solve(const robot::Model& model, const grounding::InvocationTargets& targets,

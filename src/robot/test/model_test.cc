@@ -163,6 +163,8 @@ TEST(ModelTest, BadDescriptionsNameFileAndEntry) {
       {R"(<text name="saki:arm:left:tcp" data="left_tcp"/>)", "", "saki:arm:left:tcp"},
       {R"(data="0.25 1.2 0 2.0 0 0.9 0")", R"(data="0.25 1.2")",
        "saki:arm:left:home\" must have 7"},
+      {R"(data="0 1.55 0 0.65 0 0.8 0")", R"(data="0 1.55 0 0.65 0 2.0 0")",
+       "saki:arm:left:stow: joint \"left_j6\" value 2.0"},
       {R"(data="base_x base_y base_yaw")", R"(data="base_x base_yaw base_y")",
        "must be a slide joint"},
       {R"(<numeric name="saki:base:max_velocity" data="1.0 1.0 1.5"/>)",

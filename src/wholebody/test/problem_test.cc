@@ -21,7 +21,8 @@ const robot::Model& Robot() {
   return model;
 }
 
-// A problem with every term active somewhere: left-arm TCP goals of 1 to 3 points, spheres near a
+// A problem with every term active somewhere: left-arm TCP, object and approach-guide goals of 1 to
+// 3 points, spheres near a
 // box and near each other, the body boxes, the view and fast base motion.
 Problem EveryTerm(int K, std::uint64_t seed, double base_step = 0.3) {
   const robot::Model& model = Robot();
@@ -53,7 +54,7 @@ Problem EveryTerm(int K, std::uint64_t seed, double base_step = 0.3) {
       g.in_frame[p] = 0.1 * Vector3d(u(rng), u(rng), u(rng));
       g.target[p] = X * g.in_frame[p] + 0.05 * Vector3d(u(rng), u(rng), u(rng));
     }
-    g.term = k % 2 ? Term::kObject : Term::kTcp;
+    g.term = k % 3 == 2 ? Term::kApproachGuide : k % 2 ? Term::kObject : Term::kTcp;
     P.goals.push_back(g);
   }
   auto sphere = [&](const char* body, double r, int group) {

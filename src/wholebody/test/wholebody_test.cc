@@ -1,4 +1,5 @@
 #include "wholebody/wholebody.h"
+#include "wholebody/collision.h"
 #include "wholebody/plan_file.h"
 #include "wholebody/reachable.h"
 
@@ -49,10 +50,11 @@ void Print(const InvocationPlan& p) {
   const Summary& s = p.summary;
   std::printf(
       "  %-14s %s  it %3d  cost %.4g  pos %.2e m @%d  ang %.2e rad @%d  pen %.3f  yaw %.2f  "
-      "%.2f ms  duration %.2f s (%s) %s\n",
+      "%.2f ms  duration %.2f s (%s)%s %s\n",
       StatusName(s.status), s.message.c_str(), s.iterations, s.total_cost, s.max_position_error,
       s.max_position_sample, s.max_angle_error, s.max_angle_sample, s.max_penetration, s.base_yaw,
-      1e3 * s.seconds, p.plan.duration(), s.solver_reason.c_str(), s.max_penetration_what.c_str());
+      1e3 * s.seconds, p.plan.duration(), s.solver_reason.c_str(), s.guided ? "" : " unguided",
+      s.max_penetration_what.c_str());
   for (int i = 0; i < kTermCount; ++i) {
     if (s.cost[i] > 0) std::printf("      %-20s %.4g\n", TermName(static_cast<Term>(i)), s.cost[i]);
   }
@@ -148,10 +150,19 @@ TEST(ReplanTest, KeepsTheSourcePlanUpToTheBoundaryBitForBit) {
       grounding::Retarget(targets, s_b, Eigen::Vector2d(0.04, -0.03));
   ASSERT_GT(revised.changed_samples, 0);
   const int boundary = source.problem.first_transport + j_b;
-  const InvocationPlan replan =
+  // As the executive replans: the real-time replan (one iteration), run to convergence when that
+  // does not meet the revised targets yet.
+  InvocationPlan replan =
       Replan(model, source, revised.targets, task.scene, boundary, SolveOptions{});
   std::printf("replan: %s, %d iterations, %.2f ms\n", replan.summary.message.c_str(),
               replan.summary.iterations, 1e3 * replan.summary.seconds);
+  if (replan.summary.status == Status::kNotConverged) {
+    SolveOptions uncapped;
+    uncapped.replan_iterations = 0;
+    replan = Replan(model, source, revised.targets, task.scene, boundary, uncapped);
+    std::printf("uncapped replan: %s, %d iterations, %.2f ms\n", replan.summary.message.c_str(),
+                replan.summary.iterations, 1e3 * replan.summary.seconds);
+  }
   EXPECT_EQ(replan.summary.status, Status::kOk) << replan.summary.message;
   for (int k = 0; k <= boundary; ++k) {
     ASSERT_EQ(replan.z[k], source.z[k]) << "sample " << k;  // Eigen ==: every entry equal
@@ -316,6 +327,129 @@ TEST(SolveTest, SupportingArmHoldsOnTheCommonTimeBase) {
   }
   EXPECT_EQ(closes, 1);
   EXPECT_GE(opens, 1);
+}
+
+// An arm that neither manipulates nor supports folds to its stow posture over the free approach
+// and holds it (it is not optimised: the plan carries exactly that path); the stow posture is
+// inside the chassis footprint, above the chassis and outside the head cameras' images.
+TEST(SolveTest, IdleArmStowsOverTheApproach) {
+  const robot::Model& model = Robot();
+  const Task task = Compile("s4");
+  const grounding::InvocationTargets& targets = task.targets.invocations.front();
+  const VectorXd start = model.HomeConfiguration();
+  const InvocationPlan p = Solve(model, targets, task.scene, start);
+  ASSERT_EQ(p.summary.status, Status::kOk) << p.summary.message;
+  ASSERT_LT(p.problem.supporting_arm, 0);
+  const int idle = 1 - p.problem.arm;
+  const robot::ArmDescription& arm = model.arms()[idle];
+  ASSERT_GT((arm.stow - arm.home).norm(), 0.1);  // the bundled robot declares its own
+  const int pregrasp = p.problem.first_transport - BuildOptions{}.pregrasp_samples;
+  for (int k = 0; k < p.problem.problem.K(); ++k) {
+    const VectorXd q = p.z[k].segment(arm.first_index, arm.dof());
+    EXPECT_EQ(q, p.problem.problem.z_init[k].segment(arm.first_index, arm.dof())) << k;
+    if (k == 0) {
+      EXPECT_EQ(q, arm.home);
+    }
+    if (k >= pregrasp) {
+      EXPECT_LT((q - arm.stow).norm(), 1e-12) << k;
+    }
+  }
+  // Where the stowed arm is: every sphere of its arm and gripper (not the shoulder, which the
+  // torso carries) over the chassis, inside its footprint, and outside both camera images.
+  const RobotCollision collision = RobotCollisionModel(model);
+  const int arm_group = idle == 0 ? Problem::kGroupLeftArm : Problem::kGroupRightArm;
+  const int gripper_group = idle == 0 ? Problem::kGroupLeftGripper : Problem::kGroupRightGripper;
+  const VectorXd stowed = p.z.back();
+  const core::SE3 X_WB(core::SO3::RotZ(stowed[2]), Vector3d(stowed[0], stowed[1], 0));
+  int checked = 0;
+  for (const Sphere& sphere : collision.spheres) {
+    if (sphere.group != arm_group && sphere.group != gripper_group) continue;
+    ++checked;
+    const Vector3d c_W = model.Pose(sphere.body, stowed) * sphere.center;
+    const Vector3d c_B = X_WB.Inverse() * c_W;
+    EXPECT_LT(c_B.x() + sphere.radius, 0.37) << sphere.name;            // chassis front
+    EXPECT_LT(std::abs(c_B.y()) + sphere.radius, 0.25) << sphere.name;  // chassis sides
+    EXPECT_GT(c_B.z() - sphere.radius, 0.34) << sphere.name;            // chassis top
+    for (const robot::CameraDescription& camera : model.cameras()) {
+      const Vector3d c_C = model.Pose(camera.frame, stowed).Inverse() * c_W;
+      if (c_C.z() <= 0) continue;
+      const Eigen::Vector2d px = camera.intrinsics.Project(c_C);
+      const double r = camera.intrinsics.fx * sphere.radius / c_C.z();
+      const bool inside = px.x() > -r && px.x() < camera.intrinsics.width + r && px.y() > -r &&
+                          px.y() < camera.intrinsics.height + r;
+      EXPECT_FALSE(inside) << sphere.name << " in " << camera.name << " at " << px.transpose();
+    }
+  }
+  EXPECT_GT(checked, 5);
+  // Turned off (the executive does so while that arm holds something), it stays where it was.
+  SolveOptions keep;
+  keep.build.stow_idle_arms = false;
+  const InvocationPlan q = Solve(model, targets, task.scene, start, keep);
+  for (const VectorXd& zk : q.z) {
+    EXPECT_EQ(zk.segment(arm.first_index, arm.dof()), arm.home);
+  }
+}
+
+// The object to grasp is an obstacle over the free approach (the fingers must not swing through
+// it), and only then: from the straight final approach on the gripper closes in on it.
+TEST(BuildTest, TheObjectIsAnObstacleUntilThePregrasp) {
+  const robot::Model& model = Robot();
+  const Task task = Compile("s4");
+  const grounding::InvocationTargets& targets = task.targets.invocations.front();
+  const InvocationProblem ip =
+      BuildInvocationProblem(model, targets, task.scene, model.HomeConfiguration(), 0.0);
+  std::string object;  // the entity bound to the role the schedule attaches
+  for (const grounding::ScheduleEvent& e : targets.schedule) {
+    for (const assembly::Binding& b : targets.bindings) {
+      if (e.kind == skill::ContactEventKind::kAttach && b.role == e.role) object = b.entity;
+    }
+  }
+  ASSERT_FALSE(object.empty());
+  int found = 0;
+  for (const Box& box : ip.problem.obstacles) {
+    if (box.name != object) continue;
+    ++found;
+    EXPECT_EQ(box.first_sample, 0);
+    EXPECT_EQ(box.last_sample, ip.first_transport - BuildOptions{}.pregrasp_samples - 1);
+    EXPECT_EQ(box.ignore_groups, 0u);
+  }
+  EXPECT_EQ(found, 1) << object;
+}
+
+// A rim grasp of a symmetric object (the tape) leaves the spin about the approach axis free at
+// the pre-grasp; the approach guides carry the grasp's spin back over the straight final approach
+// (the fingers do not turn about the TCP beside the wall) and pull the last free samples onto
+// the approach line from behind the pre-grasp.
+TEST(SolveTest, TheFingersArriveTurnedAsTheyGrasp) {
+  const robot::Model& model = Robot();
+  // L1's tape, from where its can disposal ends (the bundled local tape scene is at the edge of
+  // reach: there the guided candidates fail and the unguided fallback plans it).
+  const Task l1 = Compile("l1");
+  const InvocationPlan can =
+      Solve(model, l1.targets.invocations.at(0), l1.scene, model.HomeConfiguration());
+  ASSERT_EQ(can.summary.status, Status::kOk) << can.summary.message;
+  const grounding::InvocationTargets& targets = l1.targets.invocations.at(1);
+  const InvocationPlan p = Solve(model, targets, l1.scene, can.z.back());
+  Print(p);
+  ASSERT_EQ(p.summary.status, Status::kOk) << p.summary.message;
+  EXPECT_TRUE(p.summary.guided);
+  const int A = p.problem.first_transport, Pn = BuildOptions{}.pregrasp_samples;
+  int guides = 0;
+  for (const FrameGoal& g : p.problem.problem.goals) {
+    if (g.term != Term::kApproachGuide) continue;
+    ++guides;
+    EXPECT_GE(g.sample, A - Pn - BuildOptions{}.guide_samples);
+    EXPECT_LT(g.sample, A);
+  }
+  EXPECT_EQ(guides, BuildOptions{}.guide_samples + Pn);  // line guides, then spin guides
+  const robot::ArmDescription& arm = model.arms()[p.problem.arm];
+  const Eigen::Matrix3d R_grasp = model.Pose(arm.tcp, p.z[A]).rotation().matrix();
+  for (int k = A - Pn; k < A; ++k) {
+    const Eigen::Matrix3d R = model.Pose(arm.tcp, p.z[k]).rotation().matrix();
+    const double turned = std::acos(std::clamp(R.col(1).dot(R_grasp.col(1)), -1.0, 1.0));
+    EXPECT_LT(turned, 0.3) << "sample " << k << ": the closing axis is " << turned
+                           << " rad from the grasp's";
+  }
 }
 
 // The plan file keeps what the robot needs: read back, it is the same timed plan; a plan for
