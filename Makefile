@@ -54,8 +54,7 @@ demo: build
 	$(SAKI) plan --targets out/demo/l1.targets.json --scene assets/scenes/l1.scene.json \
 	  --invocation 1-can_disposal -o out/demo/l1_can.plan.json --plots out/demo/plan_plots
 	$(SAKI) run --world s4 --seed 0 -o out/demo/s4_seed0 --render out/demo/s4_seed0/keyframes
-	@# S5 succeeds in 7 of 15 seeds; seed 0 ends in a timeout (the idle arm's finger rests
-	@# against the tray, so the plan's end is not reached): its outcome line says so.
+	@# S5 succeeds in 13 of 15 seeds (docs/execution.md), seed 0 among them.
 	$(SAKI) run --world s5 --seed 0 -o out/demo/s5_seed0 --render out/demo/s5_seed0/keyframes
 	$(SAKI) log plot out/demo/s4_seed0/run.log.jsonl -o out/demo/s4_seed0/plots
 

@@ -120,27 +120,6 @@ double ProgressOf(const skill::SkillAsset& a, int sample) {
   return std::clamp(a.ProgressOf(sample), 0.0, 1.0);
 }
 
-// The object's start orientation: full estimates as they are; a symmetric object's spin chosen so
-// the grasp approaches from the robot's side.
-Matrix3d StartRotation(const Context& c, const Vector3d& axis0) {
-  if (c.object.symmetry_axis) {
-    const Vector3d axis_O = *c.object.symmetry_axis;
-    const Matrix3d R_align = Align(axis_O, axis0);
-    const Vector3d approach_O = c.asset.grasp_approach;
-    const Vector3d to_object = Vector3d(
-        c.object_entity->estimate.pose.translation().x() - c.options.robot_position.x(),
-        c.object_entity->estimate.pose.translation().y() - c.options.robot_position.y(), 0);
-    // Spin about axis0 so the approach's horizontal part points from the robot to the object.
-    const Vector3d approach = R_align * approach_O;
-    const Vector3d h = approach - approach.dot(axis0) * axis0;
-    const Vector3d want = to_object - to_object.dot(axis0) * axis0;
-    if (h.norm() < 1e-9 || want.norm() < 1e-9) return R_align;
-    const double spin = SignedAngle(h.normalized(), want.normalized(), axis0);
-    return Eigen::AngleAxisd(spin, axis0).toRotationMatrix() * R_align;
-  }
-  return c.object_entity->estimate.pose.rotation().matrix();
-}
-
 // The object's footprint radius seen from above when upright.
 double FootprintRadius(const skill::ObjectModel& m) {
   switch (m.shape) {
@@ -151,6 +130,65 @@ double FootprintRadius(const skill::ObjectModel& m) {
       return 0.5 * m.size.head<2>().norm();
   }
   return 0;
+}
+
+// How close [m] the hand's way in passes to entities that stand as high as the grasp: the
+// horizontal line from the object's wall back kApproachReach along the approach (the straight
+// final approach and the wrist behind it), against every entity but the object and its support.
+constexpr double kApproachReach = 0.25;
+double ApproachClearance(const Context& c, const Vector3d& a, const Vector3d& approach_h,
+                         double object_radius) {
+  const double bottom = a.z() - c.object.half_height();
+  double clearance = INFINITY;
+  for (const scene::Entity& e : c.scene.entities()) {
+    if (&e == c.object_entity || e.geometry.size.size() == 0) continue;
+    const Footprint f = Footprint::Of(e);
+    if (f.top < a.z() - 0.05) continue;                                          // below the hand
+    if (std::abs(f.top - bottom) <= 0.03 && f.Depth(a.head<2>()) > 0) continue;  // its support
+    for (int i = 0; i <= 10; ++i) {
+      const double back = object_radius + kApproachReach * i / 10.0;
+      clearance = std::min(clearance, f.Gap((a - back * approach_h).head<2>()));
+    }
+  }
+  return clearance;
+}
+
+// The object's start orientation: full estimates as they are; a symmetric object's spin chosen so
+// the grasp approaches from the robot's side — turned by up to 90° when another entity (the
+// tray beside a cup) stands in the hand's way in, to the smallest turn that clears it by 8 cm.
+Matrix3d StartRotation(const Context& c, const Vector3d& axis0) {
+  if (c.object.symmetry_axis) {
+    const Vector3d axis_O = *c.object.symmetry_axis;
+    const Matrix3d R_align = Align(axis_O, axis0);
+    const Vector3d approach_O = c.asset.grasp_approach;
+    const Vector3d a = c.object_entity->estimate.pose.translation();
+    const Vector3d to_object(a.x() - c.options.robot_position.x(),
+                             a.y() - c.options.robot_position.y(), 0);
+    // Spin about axis0 so the approach's horizontal part points from the robot to the object.
+    const Vector3d approach = R_align * approach_O;
+    const Vector3d h = approach - approach.dot(axis0) * axis0;
+    const Vector3d want = to_object - to_object.dot(axis0) * axis0;
+    if (h.norm() < 1e-9 || want.norm() < 1e-9) return R_align;
+    double spin = SignedAngle(h.normalized(), want.normalized(), axis0);
+    // Only a side approach (mostly horizontal) passes beside other entities.
+    if (h.norm() > 0.7 * approach.norm() && std::abs(axis0.z()) > 0.9) {
+      constexpr double kClear = 0.08;
+      const double r = FootprintRadius(c.object);
+      double best_turn = 0, best_clearance = -INFINITY;
+      for (const double turn : {0.0, 0.35, -0.35, 0.7, -0.7, 1.05, -1.05, 1.4, -1.4, 1.57, -1.57}) {
+        const Vector3d d = Eigen::AngleAxisd(turn, axis0) * want.normalized();
+        const double clearance = ApproachClearance(c, a, Vector3d(d.x(), d.y(), 0), r);
+        if (clearance >= kClear) {
+          best_turn = turn;
+          break;
+        }
+        if (clearance > best_clearance + 1e-9) best_turn = turn, best_clearance = clearance;
+      }
+      spin += best_turn;
+    }
+    return Eigen::AngleAxisd(spin, axis0).toRotationMatrix() * R_align;
+  }
+  return c.object_entity->estimate.pose.rotation().matrix();
 }
 
 // The entity the object stands on at `a` (a table): its top within 3 cm of the object's bottom,

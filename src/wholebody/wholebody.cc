@@ -459,7 +459,8 @@ InvocationPlan Replan(const robot::Model& model, const InvocationPlan& source,
   InvocationPlan out;
   auto t0 = std::chrono::steady_clock::now();
   // The same formulation as the source (guided or not), so that its path is the warm start of
-  // the same problem.
+  // the same problem. (Without the guides a replan during the approach lets the fingers' spin
+  // drift over the final approach again: local tape 13 instead of 15 of 15.)
   out.problem =
       BuildInvocationProblem(model, targets, scene, source.z[0], source.summary.base_yaw,
                              source.summary.guided ? options.build : Unguided(options.build));

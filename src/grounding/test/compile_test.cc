@@ -265,6 +265,42 @@ TEST(CompileTest, PouringSetsTheCupDownClearOfTheTray) {
   EXPECT_GT(pushed, 0);  // some of these layouts needed the push
 }
 
+// A side grasp approaches a symmetric object from the robot's side; when another entity as high
+// as the grasp (the tray beside the cup) stands in the hand's way in, the approach turns to the
+// smallest turn that clears it by 8 cm, and not at all when nothing is in the way.
+TEST(CompileTest, SideGraspsApproachClearOfNeighbours) {
+  const scene::Scene base = SceneOf("s5");
+  const assembly::Sequence seq = Assembled("s5", base);
+  const skill::SkillAsset asset = AssetOf(seq.invocations[0]);
+  const double r = Objects().at("cup").size[0];
+  const Vector3d cup = base.entity("cup_1").estimate.pose.translation();
+  GroundingOptions options;
+  options.robot_position = cup.head<2>() - Eigen::Vector2d(1.0, 0.0);  // the robot toward −x
+  auto approach_of = [&](const scene::Scene& scene) {
+    const InvocationTargets t =
+        CompileInvocation(seq.invocations[0], asset, scene, Objects(), options);
+    return Eigen::Vector2d(t.grasp_approach.head<2>().normalized());
+  };
+  auto with_tray_at = [&](const Vector3d& at) {
+    std::vector<scene::Entity> entities = base.entities();
+    for (scene::Entity& e : entities) {
+      if (e.id == "tray_1") e.estimate.pose = core::SE3(core::SO3::RotZ(0.3), at);
+    }
+    return scene::Scene(entities);
+  };
+  // Nothing in the way (the tray behind the cup): straight from the robot.
+  const Eigen::Vector2d free = approach_of(with_tray_at(cup + Vector3d(0.3, 0, -0.03)));
+  EXPECT_GT(free.x(), 0.999) << free.transpose();
+  // The tray between the robot and the cup: turned, and the way in clears it.
+  const scene::Scene blocked = with_tray_at(cup + Vector3d(-0.27, 0.03, -0.03));
+  const Eigen::Vector2d turned = approach_of(blocked);
+  EXPECT_LT(turned.x(), 0.95) << turned.transpose();
+  const Footprint tray = Footprint::Of(blocked.entity("tray_1"));
+  for (double back = r; back <= r + 0.25; back += 0.025) {
+    EXPECT_GE(tray.Gap(cup.head<2>() - back * turned), 0.08 - 1e-9) << "back " << back;
+  }
+}
+
 // The ablation and the baseline use the raw reconstructed samples of the transport: `direct`
 // with the same endpoint correction (it starts at a and ends at g), `ditto` moved rigidly (every
 // distance between samples as demonstrated, so it ends where the demonstration's length takes
