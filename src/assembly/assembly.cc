@@ -43,10 +43,6 @@ std::pair<std::string, std::optional<std::string>> SplitRef(const std::string& r
   return {ref.substr(0, dot), ref.substr(dot + 1)};
 }
 
-const char* ArmName(ArmChoice a) {
-  return a == ArmChoice::kLeft ? "left" : a == ArmChoice::kRight ? "right" : "any";
-}
-
 // The arm the asset's events ask for on its manipulated object (any if they do not say).
 ArmChoice PreferredArm(const skill::SkillAsset& a, const std::string& role) {
   for (const auto& e : a.contact_events) {

@@ -38,18 +38,6 @@ std::string Count(std::size_t n, const char* what) {
   return std::to_string(n) + " " + what + (n == 1 ? "" : "s");
 }
 
-const char* ArmName(skill::ArmChoice arm) {
-  switch (arm) {
-    case skill::ArmChoice::kLeft:
-      return "left";
-    case skill::ArmChoice::kRight:
-      return "right";
-    case skill::ArmChoice::kAny:
-      break;
-  }
-  return "any";
-}
-
 void AddAssemble(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "assemble",
@@ -87,9 +75,9 @@ void AddAssemble(CLI::App& app) {
     std::printf("%s: %s\n", o->out.c_str(), Count(seq.invocations.size(), "invocation").c_str());
     for (const assembly::Invocation& inv : seq.invocations) {
       std::printf("  %-20s %-8s %s; %s arm%s%s, then %s\n", inv.id.c_str(), inv.predicate.c_str(),
-                  Bindings(inv).c_str(), ArmName(inv.arm),
+                  Bindings(inv).c_str(), skill::ArmName(inv.arm),
                   inv.supporting_arm ? ", supported by the " : "",
-                  inv.supporting_arm ? ArmName(*inv.supporting_arm) : "",
+                  inv.supporting_arm ? skill::ArmName(*inv.supporting_arm) : "",
                   inv.terminal_gripper == skill::GripperIntent::kHold ? "hold" : "release");
     }
     std::printf("  %s\n", seq.notes.c_str());

@@ -221,15 +221,11 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
   log_.Write(request);
   // An idle arm folds out of the way unless it holds something (its gripper is closed).
   wholebody::SolveOptions solve_options = options_.solve;
-  auto named = [](const std::optional<skill::ArmChoice>& c) {
-    return !c                               ? ""
-           : *c == skill::ArmChoice::kLeft  ? "left"
-           : *c == skill::ArmChoice::kRight ? "right"
-                                            : "";
-  };
   for (std::size_t a = 0; a < model_.arms().size(); ++a) {
     const std::string& name = model_.arms()[a].name;
-    const bool working = name == named(targets.arm) || name == named(targets.supporting_arm);
+    const bool working =
+        name == skill::ArmName(targets.arm) ||
+        (targets.supporting_arm && name == skill::ArmName(*targets.supporting_arm));
     if (!working && a < state.gripper_opening.size() &&
         state.gripper_opening[a] < 0.5 * model_.arms()[a].max_opening) {
       solve_options.build.stow_idle_arms = false;

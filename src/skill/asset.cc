@@ -8,6 +8,18 @@
 
 namespace saki::skill {
 
+const char* ArmName(ArmChoice arm) {
+  switch (arm) {
+    case ArmChoice::kLeft:
+      return "left";
+    case ArmChoice::kRight:
+      return "right";
+    case ArmChoice::kAny:
+      break;
+  }
+  return "any";
+}
+
 using core::json::ChildPath;
 using core::json::Problem;
 

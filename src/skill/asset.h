@@ -24,6 +24,8 @@ enum class InterpolationLaw { kLinear, kPchip };
 enum class PermittedChange { kPath, kTiming, kApproach, kCameraHeading, kDestinationHeight };
 enum class ContactEventKind { kAttach, kRelease, kSupportBegin, kSupportEnd };
 enum class ArmChoice { kAny, kLeft, kRight };
+/// "left", "right" or "any": the robot description's arm names (robot::ArmDescription::name).
+const char* ArmName(ArmChoice arm);
 enum class Predicate { kIn, kOn, kWiped, kPoured, kOpen, kPlaced };
 enum class GripperIntent { kRelease, kHold };
 enum class AcceptanceStatus { kAccepted, kRejected };

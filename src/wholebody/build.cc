@@ -18,10 +18,10 @@ using grounding::Constrained;
 namespace {
 
 int ArmIndex(const robot::Model& model, skill::ArmChoice choice, const std::string& what) {
-  const char* name = choice == skill::ArmChoice::kLeft    ? "left"
-                     : choice == skill::ArmChoice::kRight ? "right"
-                                                          : nullptr;
-  if (name == nullptr) throw Error(what + ": the arm must be left or right, not \"any\"");
+  if (choice == skill::ArmChoice::kAny) {
+    throw Error(what + ": the arm must be left or right, not \"any\"");
+  }
+  const char* name = skill::ArmName(choice);
   for (std::size_t a = 0; a < model.arms().size(); ++a) {
     if (model.arms()[a].name == name) return static_cast<int>(a);
   }
