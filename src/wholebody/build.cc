@@ -248,10 +248,9 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
   // final approach carries it, so the fingers arrive turned as they will grasp instead of turning
   // about the TCP beside the object.
   const Vector3d object_in_tcp = X_EO.translation();
-  const Vector3d tcp_to_object = (targets.samples.front().position - grasp.position).normalized();
+  const Vector3d to_object = targets.samples.front().position - grasp.position;
   const bool spin_from_object = !R_grasp && object_in_tcp.norm() > 1e-3 &&
-                                (targets.samples.front().position - grasp.position).norm() > 1e-3 &&
-                                options.guide_weight > 0;
+                                to_object.norm() > 1e-3 && options.guide_weight > 0;
   const int G = options.guide_weight > 0 ? std::clamp(options.guide_samples, 0, A - Pn - 1) : 0;
   for (int i = -G; i < Pn; ++i) {  // guided free approach, pre-grasp (i = 0) to the grasp
     const int k = A - Pn + i;
@@ -260,18 +259,21 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
     FrameGoal g = TcpGoal(k, tcp_frame, grasp.position - back * approach_W, R_grasp, approach_axes,
                           r, i < 0 ? options.guide_weight : options.tcp_weight);
     if (i < 0) g.term = Term::kApproachGuide;
-    // The spin, as a guide (an axis pair: the TCP → object direction at the axis radius): with
-    // the pre-grasp's full weight it overconstrains the approach at the edge of reach.
+    // The spin: an axis pair (the TCP → object direction at the axis radius), part of a line
+    // guide; over the straight final approach a guide of its own, since with the pre-grasp's full
+    // weight it overconstrains the approach at the edge of reach.
     FrameGoal spin = g;
-    spin.term = Term::kApproachGuide;
-    spin.weight = options.guide_weight;
-    spin.count = 2;
-    spin.in_frame[1] = r * object_in_tcp.normalized();
-    spin.target[1] = g.target[0] + r * tcp_to_object;
-    if (i < 0 && spin_from_object && g.count < static_cast<int>(g.in_frame.size())) {
-      g.in_frame[g.count] = spin.in_frame[1];
-      g.target[g.count] = spin.target[1];
-      ++g.count;
+    if (spin_from_object) {
+      spin.term = Term::kApproachGuide;
+      spin.weight = options.guide_weight;
+      spin.count = 2;
+      spin.in_frame[1] = r * object_in_tcp.normalized();
+      spin.target[1] = g.target[0] + r * to_object.normalized();
+      if (i < 0 && g.count < static_cast<int>(g.in_frame.size())) {
+        g.in_frame[g.count] = spin.in_frame[1];
+        g.target[g.count] = spin.target[1];
+        ++g.count;
+      }
     }
     P.goals.push_back(g);
     out.goal_target_sample.push_back(-1);
