@@ -132,6 +132,12 @@ double FootprintRadius(const skill::ObjectModel& m) {
   return 0;
 }
 
+// Whether footprint `f` is what an object at `a` with its bottom at height `bottom` stands on:
+// its top within 3 cm of that bottom, `a` inside it.
+bool Supports(const Footprint& f, const Vector3d& a, double bottom) {
+  return std::abs(f.top - bottom) <= 0.03 && f.Depth(a.head<2>()) > 0;
+}
+
 // How close [m] the hand's way in passes to entities that stand as high as the grasp: the
 // horizontal line from the object's wall back kApproachReach along the approach (the straight
 // final approach and the wrist behind it), against every entity but the object and its support.
@@ -143,8 +149,8 @@ double ApproachClearance(const Context& c, const Vector3d& a, const Vector3d& ap
   for (const scene::Entity& e : c.scene.entities()) {
     if (&e == c.object_entity || e.geometry.size.size() == 0) continue;
     const Footprint f = Footprint::Of(e);
-    if (f.top < a.z() - 0.05) continue;                                          // below the hand
-    if (std::abs(f.top - bottom) <= 0.03 && f.Depth(a.head<2>()) > 0) continue;  // its support
+    if (f.top < a.z() - 0.05) continue;  // below the hand
+    if (Supports(f, a, bottom)) continue;
     for (int i = 0; i <= 10; ++i) {
       const double back = object_radius + kApproachReach * i / 10.0;
       clearance = std::min(clearance, f.Gap((a - back * approach_h).head<2>()));
@@ -191,15 +197,14 @@ Matrix3d StartRotation(const Context& c, const Vector3d& axis0) {
   return c.object_entity->estimate.pose.rotation().matrix();
 }
 
-// The entity the object stands on at `a` (a table): its top within 3 cm of the object's bottom,
-// `a` inside its footprint.
+// The entity the object stands on at `a` (a table; Supports).
 std::optional<Footprint> SupportUnder(const Context& c, const scene::Scene& scene,
                                       const Vector3d& a) {
   const double bottom = a.z() - c.object.half_height();
   for (const scene::Entity& e : scene.entities()) {
     if (&e == c.object_entity || &e == c.reference_entity || e.geometry.size.size() == 0) continue;
     const Footprint f = Footprint::Of(e);
-    if (std::abs(f.top - bottom) <= 0.03 && f.Depth(a.head<2>()) > 0) return f;
+    if (Supports(f, a, bottom)) return f;
   }
   return std::nullopt;
 }
