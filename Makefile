@@ -61,9 +61,11 @@ demo: build
 bench: build
 	@bench/run.sh $(BUILD_DIR)
 
+# -O1 -g1: half the compile time of -O2 -g under the sanitizers (measured: skill/prepare.cc 104 s
+# -> 52 s), the level AddressSanitizer's documentation suggests, line tables kept for its reports.
 asan: deps
 	@cmake -S . -B $(ASAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSAKI_SANITIZE=ON \
-	  -DSAKI_BUILD_BENCH=OFF >/dev/null
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DSAKI_BUILD_BENCH=OFF >/dev/null
 	@cmake --build $(ASAN_DIR) -j $(JOBS)
 	cd $(ASAN_DIR) && ASAN_OPTIONS=detect_leaks=1 \
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/lsan.supp ctest --output-on-failure -j $(JOBS) -L unit

@@ -133,7 +133,10 @@ struct Problem {
 
 /// The residual-level view of a problem: cost, per-term costs and the Gauss–Newton normal
 /// equations in block-banded form. Preallocates everything at construction; Evaluate allocates
-/// nothing.
+/// nothing. It keeps a reference to the problem: goals, times, weights, the view and the margin
+/// are read at every evaluation, but the obstacles, body boxes, spheres, dofs and the
+/// non-optimised entries of z_init are taken at construction (build a new evaluator after
+/// changing those).
 class Evaluator {
  public:
   explicit Evaluator(const Problem& problem);

@@ -4,7 +4,6 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
-#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -126,7 +125,13 @@ void SeedSequentially(Problem* problem, const SolverOptions& options) {
   // (then the seed starts at rest at the guess of k0 and the approach is blended afterwards).
   const bool from_fixed = k0 == P.fixed_prefix;
   auto time_of = [&](int k) { return k >= 0 ? P.t[k] : P.t[0] - (P.t[1] - P.t[0]) * (-k); };
-  // The same robot, weights and collision model; goals and obstacles set per sample, no view.
+  // The same robot, weights and self-collision model; goals set per sample; no view and no scene
+  // obstacles. The seed reaches first: each sample meets its goals with the base wherever that
+  // puts it, and the whole-path solve then moves the path clear of the scene. Seeding with the
+  // obstacles (each sample kept clear of them against the two before it) stops at the first
+  // obstacle the targets run into: measured 2026-12-18, the bundled local tape placement (robot
+  // 0.4 m from the table) found no feasible candidate, and S5 fell from 26 to 22 of 30 closed-loop
+  // trials (cup grasps missed), for one trial more in S4 and L1.
   Problem sub = P;
   sub.goals.clear();
   sub.obstacles.clear();
@@ -150,13 +155,6 @@ void SeedSequentially(Problem* problem, const SolverOptions& options) {
     sub.z_init[1] = prev1;
     sub.z_init[2] = at_rest ? guess[k0] : VectorXd(prev1 + (guess[k] - guess[k - 1]));
     sub.t = {time_of(k - 2), time_of(k - 1), time_of(k)};
-    sub.obstacles.clear();
-    for (const Box& box : P.obstacles) {
-      if (k < box.first_sample || k > box.last_sample) continue;
-      sub.obstacles.push_back(box);
-      sub.obstacles.back().first_sample = 0;
-      sub.obstacles.back().last_sample = INT_MAX;
-    }
     sub.goals.clear();
     while (next_goal < P.goals.size() && P.goals[next_goal].sample < k) ++next_goal;
     for (std::size_t i = next_goal; i < P.goals.size() && P.goals[i].sample == k; ++i) {

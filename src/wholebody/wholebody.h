@@ -126,12 +126,12 @@ robot::TimedPlan TimePath(const robot::Model& model, const std::vector<Eigen::Ve
                           std::vector<int>* plan_index);
 
 /// Seeds `problem->z_init` sample by sample: from the first goal on, each sample minimises its
-/// own goals, the posture, clearance and the smoothness terms against the two samples before it (a
-/// three-sample problem with two fixed), starting from the previous sample moved as the guess
-/// moves; free samples between the fixed start and the first goal are blended from the start.
-/// The whole-path solve then starts in the valley of solutions that meet the targets, on the
-/// branch the motion tracks, instead of at a guess that only places the base. No-op without a
-/// fixed start.
+/// own goals, the posture, self-clearance and the smoothness terms against the two samples before
+/// it (a three-sample problem with two fixed), starting from the previous sample moved as the
+/// guess moves; free samples between the fixed start and the first goal are blended from the
+/// start. Scene obstacles are left to the whole-path solve (why: wholebody.cc). The whole-path
+/// solve then starts in the valley of solutions that meet the targets, on the branch the motion
+/// tracks, instead of at a guess that only places the base. No-op without a fixed start.
 void SeedSequentially(Problem* problem, const SolverOptions& options);
 
 /// Target errors of a solved path: largest position error (object origin or TCP) and angle error
