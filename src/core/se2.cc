@@ -7,7 +7,7 @@
 
 namespace saki::core {
 namespace {
-constexpr double kSmallAngle = 1e-4;
+constexpr double kSe2SmallAngle = 1e-4;
 }  // namespace
 
 double WrapAngle(double angle) {
@@ -41,7 +41,7 @@ Eigen::Vector2d SE2::operator*(const Eigen::Vector2d& p_B) const {
 SE2 SE2::Exp(const Eigen::Vector3d& xi) {
   const double theta = xi.z();
   double a, b;  // V = [[a, −b], [b, a]]
-  if (std::abs(theta) < kSmallAngle) {
+  if (std::abs(theta) < kSe2SmallAngle) {
     a = 1.0 - theta * theta / 6.0;
     b = 0.5 * theta - theta * theta * theta / 24.0;
   } else {
@@ -56,8 +56,8 @@ Eigen::Vector3d SE2::Log() const {
   const double theta = angle_;
   const double half = 0.5 * theta;
   // V⁻¹ = [[α, β], [−β, α]] with α = (θ/2) cot(θ/2), β = θ/2.
-  const double alpha = std::abs(theta) < kSmallAngle ? 1.0 - theta * theta / 12.0
-                                                     : half * std::cos(half) / std::sin(half);
+  const double alpha = std::abs(theta) < kSe2SmallAngle ? 1.0 - theta * theta / 12.0
+                                                        : half * std::cos(half) / std::sin(half);
   const double beta = half;
   return Eigen::Vector3d(alpha * translation_.x() + beta * translation_.y(),
                          -beta * translation_.x() + alpha * translation_.y(), theta);

@@ -5,7 +5,7 @@
 namespace saki::core {
 namespace {
 
-constexpr double kSmallAngle = 1e-4;
+constexpr double kSe3SmallAngle = 1e-4;
 
 // The left Jacobian of SO(3), V(ω) = I + b [ω]× + c [ω]×², with
 // b = (1 − cos θ)/θ², c = (θ − sin θ)/θ³.
@@ -13,7 +13,7 @@ Eigen::Matrix3d LeftJacobian(const Eigen::Vector3d& omega) {
   const double theta2 = omega.squaredNorm();
   const double theta = std::sqrt(theta2);
   double b, c;
-  if (theta < kSmallAngle) {
+  if (theta < kSe3SmallAngle) {
     b = 0.5 - theta2 / 24.0;
     c = 1.0 / 6.0 - theta2 / 120.0;
   } else {
@@ -29,7 +29,7 @@ Eigen::Matrix3d LeftJacobianInverse(const Eigen::Vector3d& omega) {
   const double theta2 = omega.squaredNorm();
   const double theta = std::sqrt(theta2);
   double d;
-  if (theta < kSmallAngle) {
+  if (theta < kSe3SmallAngle) {
     d = 1.0 / 12.0 + theta2 / 720.0;
   } else {
     // 1 − cos θ = 2 sin²(θ/2) and sin θ = 2 sin(θ/2) cos(θ/2) keep this accurate near 0 and π.

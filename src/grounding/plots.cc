@@ -14,7 +14,7 @@ constexpr std::array<const char*, 6> kColors = {"#1f77b4", "#d62728", "#2ca02c",
 
 }  // namespace
 
-core::PlotSeries Footprint(const scene::Entity& e) {
+core::PlotSeries FootprintOutline(const scene::Entity& e) {
   core::PlotSeries s;
   s.label = "";
   s.color = "#999999";
@@ -42,7 +42,7 @@ void WriteTargetsPlot(const std::filesystem::path& file, const Targets& targets,
   core::PlotPanel top{
       "Targets from above (grey: scene entities; o a, [] g)", "x [m]", "y [m]", {}, {}, {}, true};
   core::PlotPanel height{"Object height over progress", "s", "z [m]", {}, {}, {}, false};
-  for (const scene::Entity& e : scene.entities()) top.series.push_back(Footprint(e));
+  for (const scene::Entity& e : scene.entities()) top.series.push_back(FootprintOutline(e));
   for (std::size_t i = 0; i < targets.invocations.size(); ++i) {
     const InvocationTargets& t = targets.invocations[i];
     const std::string color = kColors[i % kColors.size()];

@@ -9,7 +9,7 @@
 namespace saki::grounding {
 
 /// An entity's footprint seen from above (its box, or a round entity's bounding square), grey.
-core::PlotSeries Footprint(const scene::Entity& e);
+core::PlotSeries FootprintOutline(const scene::Entity& e);
 
 /// Writes an SVG of grounded targets for inspection: a top view (world x, y, equal scale) with the
 /// scene's entity footprints, each invocation's object path, its TCP path (dashed) and its anchors

@@ -7,9 +7,7 @@
 #include "core/error.h"
 
 namespace saki::sim {
-namespace {
-constexpr double kPi = std::numbers::pi;
-}  // namespace
+namespace {}  // namespace
 
 std::string Vec(const Eigen::Vector3d& v) {
   std::ostringstream s;
@@ -42,12 +40,12 @@ void WriteObject(std::ostream& out, const TaskObject& o) {
     // A ring of wall segments: box chords between the inner and outer radius.
     const double r_out = s[0], r_in = o.ring_inner_radius, h = s[1] / 2;
     const int segments = 16;
-    const double half_angle = kPi / segments;
+    const double half_angle = std::numbers::pi / segments;
     const double r_mid = 0.5 * (r_out + r_in) * std::cos(half_angle);
     const double half_len = r_out * std::sin(half_angle) * 1.05;  // slight overlap: no gaps
     const double segment_mass = o.mass / segments;
     for (int k = 0; k < segments; ++k) {
-      const double a = 2 * kPi * k / segments;
+      const double a = 2 * std::numbers::pi * k / segments;
       const Eigen::Quaterniond q(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()));
       out << "      <geom name=\"" << o.body << "_wall" << k << "\" type=\"box\" size=\""
           << 0.5 * (r_out - r_in) << " " << half_len << " " << h << "\" pos=\""

@@ -16,8 +16,6 @@
 namespace saki::sim {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 class Sampler {
  public:
   explicit Sampler(std::uint64_t seed) : rng_(seed) {}
@@ -88,7 +86,8 @@ TaskLayout MakeS4(std::uint64_t seed) {
   TaskObject can{"can",
                  "can",
                  Cylinder(0.033, 0.122),
-                 Placed(can_world.x(), can_world.y(), can_world.z(), rng.Uniform(-kPi, kPi)),
+                 Placed(can_world.x(), can_world.y(), can_world.z(),
+                        rng.Uniform(-std::numbers::pi, std::numbers::pi)),
                  true,
                  0.35,
                  Eigen::Vector3d(0.85, 0.1, 0.1)};
@@ -101,10 +100,11 @@ TaskLayout MakeS4(std::uint64_t seed) {
   bin.geometry.opening = opening;
   const double bin_radius = std::hypot(0.15, 0.15);
   for (int tries = 0;; ++tries) {
-    const double r = rng.Uniform(1.2, 2.2), bearing = rng.Uniform(-kPi, kPi);
+    const double r = rng.Uniform(1.2, 2.2),
+                 bearing = rng.Uniform(-std::numbers::pi, std::numbers::pi);
     const Eigen::Vector2d p = table.pose.translation().head<2>() +
                               r * Eigen::Vector2d(std::cos(bearing), std::sin(bearing));
-    const double yaw = rng.Uniform(-kPi / 4, kPi / 4);
+    const double yaw = rng.Uniform(-std::numbers::pi / 4, std::numbers::pi / 4);
     if (DistanceToFootprint(table.pose, Eigen::Vector2d(0.4, 0.3), p) - bin_radius >= 0.4 &&
         p.norm() - bin_radius >= 0.9) {
       bin.pose = Placed(p.x(), p.y(), 0.2, yaw);
@@ -113,7 +113,7 @@ TaskLayout MakeS4(std::uint64_t seed) {
     SAKI_THROW_UNLESS(tries < 1000, "s4 layout: no bin placement found");
   }
   L.objects = {table, can, bin};
-  L.robot_start = Eigen::Vector3d(0, 0, rng.Uniform(-kPi, kPi));
+  L.robot_start = Eigen::Vector3d(0, 0, rng.Uniform(-std::numbers::pi, std::numbers::pi));
   return L;
 }
 
@@ -156,7 +156,7 @@ void TapeAndBasketOn(const TaskObject& table, const Eigen::Vector2d& toward, Sam
     if (apart >= 0.25 && apart <= 0.5) {
       const Eigen::Vector3d tw = table.pose * Eigen::Vector3d(t.x(), t.y(), 0.375 + 0.025);
       const Eigen::Vector3d bw = table.pose * Eigen::Vector3d(b.x(), b.y(), 0.375 + 0.06);
-      tape->pose = Placed(tw.x(), tw.y(), tw.z(), rng.Uniform(-kPi, kPi));
+      tape->pose = Placed(tw.x(), tw.y(), tw.z(), rng.Uniform(-std::numbers::pi, std::numbers::pi));
       basket->pose = Placed(bw.x(), bw.y(), bw.z(), yaw + rng.Uniform(-0.3, 0.3));
       return;
     }
@@ -203,8 +203,8 @@ TaskLayout MakeS5(std::uint64_t seed) {
     if (apart < 0.25 || apart > 0.45) continue;
     const Eigen::Vector3d cw = table.pose * Eigen::Vector3d(c.x(), c.y(), 0.375 + 0.05);
     const Eigen::Vector3d tw = table.pose * Eigen::Vector3d(t.x(), t.y(), 0.375 + 0.02);
-    cup.pose = Placed(cw.x(), cw.y(), cw.z(), rng.Uniform(-kPi, kPi));
-    tray.pose = Placed(tw.x(), tw.y(), tw.z(), rng.Uniform(-kPi, kPi));
+    cup.pose = Placed(cw.x(), cw.y(), cw.z(), rng.Uniform(-std::numbers::pi, std::numbers::pi));
+    tray.pose = Placed(tw.x(), tw.y(), tw.z(), rng.Uniform(-std::numbers::pi, std::numbers::pi));
     break;
   }
   L.objects = {table, cup, tray};
@@ -212,7 +212,8 @@ TaskLayout MakeS5(std::uint64_t seed) {
     scene::Geometry g;
     g.shape = scene::Shape::kSphere;
     g.size = Eigen::VectorXd::Constant(1, 0.012);
-    const double a = 2 * kPi * b / 3;  // 14.5 mm from the axis: 1 mm between neighbours
+    const double a =
+        2 * std::numbers::pi * b / 3;  // 14.5 mm from the axis: 1 mm between neighbours
     const Eigen::Vector3d p =
         cup.pose.translation() +
         Eigen::Vector3d(0.0145 * std::cos(a), 0.0145 * std::sin(a), -0.05 + 0.005 + 0.012 + 0.0005);
@@ -228,7 +229,7 @@ TaskLayout MakeS5(std::uint64_t seed) {
     ball.contact_priority = 1;
     L.objects.push_back(ball);
   }
-  L.robot_start = Eigen::Vector3d(0, 0, rng.Uniform(-kPi, kPi));
+  L.robot_start = Eigen::Vector3d(0, 0, rng.Uniform(-std::numbers::pi, std::numbers::pi));
   return L;
 }
 
@@ -244,9 +245,10 @@ TaskLayout MakeL1ab(std::uint64_t seed) {
   const Eigen::Vector2d half(0.5, 0.3);
   for (int tries = 0;; ++tries) {
     SAKI_THROW_UNLESS(tries < 5000, "l1_ab layout: no place for the second table");
-    const double r = rng.Uniform(1.6, 2.4), bearing = rng.Uniform(-kPi, kPi);
+    const double r = rng.Uniform(1.6, 2.4),
+                 bearing = rng.Uniform(-std::numbers::pi, std::numbers::pi);
     const Eigen::Vector2d c = bin + r * Eigen::Vector2d(std::cos(bearing), std::sin(bearing));
-    const double yaw = rng.Uniform(-kPi, kPi);
+    const double yaw = rng.Uniform(-std::numbers::pi, std::numbers::pi);
     const core::SE3 pose = Placed(c.x(), c.y(), 0.375, yaw);
     const double table_radius = half.norm();
     if (c.norm() > 3.6 || c.norm() - table_radius < 1.0) continue;

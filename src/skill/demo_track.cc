@@ -405,6 +405,8 @@ std::vector<std::string> DemoTasks() {
   return {"can_disposal", "tape_placement", "wiping", "pouring"};
 }
 
+namespace {
+
 // A generated demonstration before sampling: the layout, the hand's tremor and the generator's
 // random state (which the noisy track goes on drawing from).
 struct Generated {
@@ -462,6 +464,8 @@ Generated Generate(const std::string& task, std::uint64_t seed) {
   g.layout = std::move(layout);
   return g;
 }
+
+}  // namespace
 
 Demo GenerateDemo(const std::string& task, std::uint64_t seed) {
   Generated g = Generate(task, seed);

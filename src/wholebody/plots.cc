@@ -50,8 +50,8 @@ void WritePlanPlots(const std::filesystem::path& dir, const robot::Model& model,
                         {},
                         false};
   for (const scene::Entity& e : scene.entities()) {
-    base.series.push_back(grounding::Footprint(e));
-    tcp_top.series.push_back(grounding::Footprint(e));
+    base.series.push_back(grounding::FootprintOutline(e));
+    tcp_top.series.push_back(grounding::FootprintOutline(e));
   }
   // Joints optimised by any plan, one panel each.
   std::set<int> joints;

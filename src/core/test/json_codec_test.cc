@@ -85,7 +85,7 @@ Assembly Sample() {
   return a;
 }
 
-std::vector<Problem> ProblemsOf(const std::string& text) {
+std::vector<Problem> AssemblyProblems(const std::string& text) {
   const Document doc = Document::Parse(text, "a.json");
   ReadRoot<Assembly>(doc);
   return doc.problems();
@@ -121,7 +121,7 @@ TEST(JsonCodecTest, RoundTripIsExact) {
 TEST(JsonCodecTest, EveryKeyIsRequiredEvenNullableOnes) {
   Json j = ToJson(Sample());
   j.erase("stiffness");
-  const auto problems = ProblemsOf(j.dump());
+  const auto problems = AssemblyProblems(j.dump());
   ASSERT_EQ(problems.size(), 1u);
   EXPECT_EQ(problems[0].path, "/stiffness");
   EXPECT_THAT(problems[0].message, HasSubstr("missing required key"));
@@ -150,14 +150,14 @@ TEST(JsonCodecTest, RulesAreEnforcedWithPaths) {
       {"/spare", Json{{"name", "x"}}, "missing required key \"shape\""},
   };
   for (const Case& c : cases) {
-    const auto problems = ProblemsOf(Edit(j, c.pointer, c.value));
+    const auto problems = AssemblyProblems(Edit(j, c.pointer, c.value));
     ASSERT_GE(problems.size(), 1u) << c.pointer;
     EXPECT_THAT(problems[0].path, ::testing::StartsWith(c.pointer)) << c.pointer;
     EXPECT_THAT(problems[0].ToString(), HasSubstr(c.message)) << problems[0].ToString();
   }
   Json extra = j;
   extra["parts"][0]["colour"] = "red";
-  const auto problems = ProblemsOf(extra.dump());
+  const auto problems = AssemblyProblems(extra.dump());
   ASSERT_EQ(problems.size(), 1u);
   EXPECT_EQ(problems[0].path, "/parts/0/colour");
 }

@@ -12,8 +12,7 @@ namespace {
 
 using test::RandomLie;
 using test::TransformDistance;
-constexpr double kPi = std::numbers::pi;
-constexpr int kTrials = 10000;
+constexpr int kSe2Trials = 10000;
 
 double Distance(const SE2& a, const SE2& b) {
   return std::max((a.translation() - b.translation()).cwiseAbs().maxCoeff(),
@@ -21,23 +20,24 @@ double Distance(const SE2& a, const SE2& b) {
 }
 
 TEST(SE2Test, WrapAngleRange) {
-  EXPECT_DOUBLE_EQ(WrapAngle(kPi), kPi);
-  EXPECT_DOUBLE_EQ(WrapAngle(-kPi), kPi);
-  EXPECT_NEAR(WrapAngle(3 * kPi), kPi, 1e-15);
-  EXPECT_NEAR(WrapAngle(-0.5 * kPi - 4 * kPi), -0.5 * kPi, 1e-14);
+  EXPECT_DOUBLE_EQ(WrapAngle(std::numbers::pi), std::numbers::pi);
+  EXPECT_DOUBLE_EQ(WrapAngle(-std::numbers::pi), std::numbers::pi);
+  EXPECT_NEAR(WrapAngle(3 * std::numbers::pi), std::numbers::pi, 1e-15);
+  EXPECT_NEAR(WrapAngle(-0.5 * std::numbers::pi - 4 * std::numbers::pi), -0.5 * std::numbers::pi,
+              1e-14);
   RandomLie rand(20);
-  for (int i = 0; i < kTrials; ++i) {
+  for (int i = 0; i < kSe2Trials; ++i) {
     const double a = rand.Uniform(-100, 100);
     const double w = WrapAngle(a);
-    EXPECT_GT(w, -kPi);
-    EXPECT_LE(w, kPi);
-    EXPECT_NEAR(std::remainder(a - w, 2 * kPi), 0.0, 1e-12);
+    EXPECT_GT(w, -std::numbers::pi);
+    EXPECT_LE(w, std::numbers::pi);
+    EXPECT_NEAR(std::remainder(a - w, 2 * std::numbers::pi), 0.0, 1e-12);
   }
 }
 
 TEST(SE2Test, InverseAndAssociativity) {
   RandomLie rand(21);
-  for (int i = 0; i < kTrials; ++i) {
+  for (int i = 0; i < kSe2Trials; ++i) {
     const SE2 A = rand.Planar(), B = rand.Planar(), C = rand.Planar();
     EXPECT_LT(Distance(A * A.Inverse(), SE2()), 1e-13);
     EXPECT_LT(Distance((A * B) * C, A * (B * C)), 1e-13);
@@ -48,9 +48,9 @@ TEST(SE2Test, InverseAndAssociativity) {
 
 TEST(SE2Test, LogOfExpIsIdentity) {
   RandomLie rand(22);
-  for (int i = 0; i < kTrials; ++i) {
+  for (int i = 0; i < kSe2Trials; ++i) {
     const Eigen::Vector3d xi(rand.Uniform(-3, 3), rand.Uniform(-3, 3),
-                             rand.Uniform(-kPi + 1e-3, kPi - 1e-3));
+                             rand.Uniform(-std::numbers::pi + 1e-3, std::numbers::pi - 1e-3));
     EXPECT_LT((SE2::Exp(xi).Log() - xi).cwiseAbs().maxCoeff(), 1e-12) << xi.transpose();
   }
   for (double w : {0.0, 1e-12, 1e-7, 9.9e-5, 1.1e-4}) {
@@ -61,7 +61,7 @@ TEST(SE2Test, LogOfExpIsIdentity) {
 
 TEST(SE2Test, ExpOfLogIsIdentity) {
   RandomLie rand(23);
-  for (int i = 0; i < kTrials; ++i) {
+  for (int i = 0; i < kSe2Trials; ++i) {
     const SE2 X = rand.Planar();
     EXPECT_LT(Distance(SE2::Exp(X.Log()), X), 1e-12);
   }
@@ -87,13 +87,13 @@ TEST(SE2Test, FromSE3DropsRollPitchAndHeight) {
   EXPECT_NEAR(P.angle(), 0.4, 1e-15);
   EXPECT_EQ(P.x(), 1.0);
   EXPECT_EQ(P.y(), 2.0);
-  EXPECT_THROW(SE2::FromSE3(SE3(SO3::RotY(kPi / 2), Eigen::Vector3d::Zero())), Error);
+  EXPECT_THROW(SE2::FromSE3(SE3(SO3::RotY(std::numbers::pi / 2), Eigen::Vector3d::Zero())), Error);
 }
 
 TEST(SE2Test, InterpolationTakesTheShortArc) {
-  const SE2 a(0, 0, kPi - 0.1), b(2, 4, -kPi + 0.1);
+  const SE2 a(0, 0, std::numbers::pi - 0.1), b(2, 4, -std::numbers::pi + 0.1);
   const SE2 mid = SE2::Interpolate(a, b, 0.5);
-  EXPECT_NEAR(std::abs(mid.angle()), kPi, 1e-14);
+  EXPECT_NEAR(std::abs(mid.angle()), std::numbers::pi, 1e-14);
   EXPECT_NEAR(mid.x(), 1.0, 1e-15);
   EXPECT_NEAR(mid.y(), 2.0, 1e-15);
   EXPECT_LT(Distance(SE2::Interpolate(a, b, 1.0), b), 1e-14);

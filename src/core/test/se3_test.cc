@@ -12,19 +12,18 @@ namespace {
 using test::RandomLie;
 using test::TransformDistance;
 using Vector6d = SE3::Vector6d;
-constexpr double kPi = std::numbers::pi;
-constexpr int kTrials = 10000;
+constexpr int kSe3Trials = 10000;
 
 Vector6d RandomTwist(RandomLie& rand) {
   Vector6d xi;
   xi.head<3>() = rand.Point(3.0);
-  xi.tail<3>() = rand.RotationVector(kPi - 1e-3);
+  xi.tail<3>() = rand.RotationVector(std::numbers::pi - 1e-3);
   return xi;
 }
 
 TEST(SE3Test, InverseComposesToIdentity) {
   RandomLie rand(11);
-  for (int i = 0; i < kTrials; ++i) {
+  for (int i = 0; i < kSe3Trials; ++i) {
     const SE3 X = rand.Transform();
     EXPECT_LT(TransformDistance(X * X.Inverse(), SE3()), 1e-13);
     EXPECT_LT(TransformDistance(X.Inverse() * X, SE3()), 1e-13);
@@ -33,7 +32,7 @@ TEST(SE3Test, InverseComposesToIdentity) {
 
 TEST(SE3Test, CompositionIsAssociativeAndActsOnPoints) {
   RandomLie rand(12);
-  for (int i = 0; i < kTrials; ++i) {
+  for (int i = 0; i < kSe3Trials; ++i) {
     const SE3 A = rand.Transform(), B = rand.Transform(), C = rand.Transform();
     EXPECT_LT(TransformDistance((A * B) * C, A * (B * C)), 1e-13);
     const Eigen::Vector3d p = rand.Point(2.0);
@@ -44,7 +43,7 @@ TEST(SE3Test, CompositionIsAssociativeAndActsOnPoints) {
 
 TEST(SE3Test, LogOfExpIsIdentity) {
   RandomLie rand(13);
-  for (int i = 0; i < kTrials; ++i) {
+  for (int i = 0; i < kSe3Trials; ++i) {
     const Vector6d xi = RandomTwist(rand);
     EXPECT_LT((SE3::Exp(xi).Log() - xi).cwiseAbs().maxCoeff(), 1e-12) << xi.transpose();
   }
@@ -52,7 +51,7 @@ TEST(SE3Test, LogOfExpIsIdentity) {
 
 TEST(SE3Test, ExpOfLogIsIdentity) {
   RandomLie rand(14);
-  for (int i = 0; i < kTrials; ++i) {
+  for (int i = 0; i < kSe3Trials; ++i) {
     const SE3 X = rand.Transform();
     EXPECT_LT(TransformDistance(SE3::Exp(X.Log()), X), 1e-12);
   }
@@ -78,7 +77,7 @@ TEST(SE3Test, ExpOfPureTranslationAndPureRotation) {
 TEST(SE3Test, ScrewMotionAboutAnOffsetAxis) {
   // Rotating by π/2 about the z axis through (1, 0, 0) maps the origin to (1, −1, 0).
   Vector6d xi;
-  const Eigen::Vector3d omega(0, 0, kPi / 2), point_on_axis(1, 0, 0);
+  const Eigen::Vector3d omega(0, 0, std::numbers::pi / 2), point_on_axis(1, 0, 0);
   xi.head<3>() = -omega.cross(point_on_axis);
   xi.tail<3>() = omega;
   const Eigen::Vector3d origin_moved = SE3::Exp(xi) * Eigen::Vector3d::Zero();

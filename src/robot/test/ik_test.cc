@@ -5,11 +5,10 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "testing/bundled.h"
 
 namespace saki::robot {
 namespace {
-
-const std::string kRobot = std::string(SAKI_ASSET_DIR) + "/robots/ranger_nero.xml";
 
 std::vector<bool> ArmOnly(const Model& model, const std::string& arm) {
   std::vector<bool> free(model.nz(), false);
@@ -18,7 +17,7 @@ std::vector<bool> ArmOnly(const Model& model, const std::string& arm) {
 }
 
 TEST(IkTest, ReachesPosesOfRandomConfigurations) {
-  const Model model = Model::LoadMjcf(kRobot);
+  const Model model = Model::LoadMjcf(testing::BundledRobotPath());
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<> u(0.0, 1.0);
   int converged = 0;
@@ -43,7 +42,7 @@ TEST(IkTest, ReachesPosesOfRandomConfigurations) {
 }
 
 TEST(IkTest, RejectsBadInput) {
-  const Model model = Model::LoadMjcf(kRobot);
+  const Model model = Model::LoadMjcf(testing::BundledRobotPath());
   IkTarget target{model.arm("left").tcp, core::SE3()};
   EXPECT_THROW(SolveIk(model, {&target, 1}, Eigen::VectorXd::Zero(3)), Error);
   Eigen::VectorXd z = model.HomeConfiguration();
@@ -54,7 +53,7 @@ TEST(IkTest, RejectsBadInput) {
 }
 
 TEST(IkTest, ReportsUnreachableTargets) {
-  const Model model = Model::LoadMjcf(kRobot);
+  const Model model = Model::LoadMjcf(testing::BundledRobotPath());
   const IkTarget target{model.arm("left").tcp, core::SE3::Translation({4.0, 0, 1.0}), 1.0, 0.0};
   IkOptions options;
   options.free = ArmOnly(model, "left");

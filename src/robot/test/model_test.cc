@@ -11,13 +11,12 @@
 #include "core/error.h"
 #include "robot/check.h"
 #include "testing/allocation_counter.h"
+#include "testing/bundled.h"
 
 namespace saki::robot {
 namespace {
 
 using ::testing::HasSubstr;
-
-const std::string kRobot = std::string(SAKI_ASSET_DIR) + "/robots/ranger_nero.xml";
 
 Eigen::VectorXd RandomConfiguration(const Model& model, std::mt19937_64& rng) {
   std::uniform_real_distribution<> u(0.0, 1.0);
@@ -32,7 +31,7 @@ Eigen::VectorXd RandomConfiguration(const Model& model, std::mt19937_64& rng) {
 }
 
 TEST(ModelTest, DescribesTheRobot) {
-  const Model model = Model::LoadMjcf(kRobot);
+  const Model model = Model::LoadMjcf(testing::BundledRobotPath());
   EXPECT_EQ(model.nz(), 17);
   EXPECT_EQ(model.config_names()[0], "base_x");
   EXPECT_EQ(model.config_names()[2], "base_yaw");
@@ -57,7 +56,7 @@ TEST(ModelTest, DescribesTheRobot) {
 
 TEST(ModelTest, EqualsMuJoCoAndFiniteDifferencesOnRandomConfigurations) {
   // Every body, site, geom and camera the model can compute, at 1,000 random configurations.
-  const KinematicsCheck check = CheckKinematics(kRobot, 1000, 42);
+  const KinematicsCheck check = CheckKinematics(testing::BundledRobotPath(), 1000, 42);
   EXPECT_GE(check.frames, 30);  // every named body, site, geom and camera of the robot
   EXPECT_LT(check.pose_vs_mujoco, 1e-9) << "at " << check.pose_frame;
   EXPECT_LT(check.jacobian_vs_mujoco, 1e-9) << "at " << check.jacobian_frame;
@@ -65,7 +64,7 @@ TEST(ModelTest, EqualsMuJoCoAndFiniteDifferencesOnRandomConfigurations) {
 }
 
 TEST(ModelTest, CompactJacobianIsTheFullOnesColumns) {
-  const Model model = Model::LoadMjcf(kRobot);
+  const Model model = Model::LoadMjcf(testing::BundledRobotPath());
   std::mt19937_64 rng(9);
   const Eigen::VectorXd z = RandomConfiguration(model, rng);
   const FrameIndex tcp = model.arm("right").tcp;
@@ -80,7 +79,7 @@ TEST(ModelTest, CompactJacobianIsTheFullOnesColumns) {
 }
 
 TEST(ModelTest, KinematicsDoNotAllocate) {
-  const Model model = Model::LoadMjcf(kRobot);
+  const Model model = Model::LoadMjcf(testing::BundledRobotPath());
   std::mt19937_64 rng(3);
   const Eigen::VectorXd z = RandomConfiguration(model, rng);
   Eigen::Matrix<double, 6, 10> J;
@@ -100,7 +99,7 @@ TEST(ModelTest, KinematicsDoNotAllocate) {
 // Poses of a list of frames, chain order or not, equal Pose of each (the shared chain prefix is
 // reused, never wrongly), and allocate nothing.
 TEST(ModelTest, BatchPosesEqualSinglePoses) {
-  const Model model = Model::LoadMjcf(kRobot);
+  const Model model = Model::LoadMjcf(testing::BundledRobotPath());
   std::mt19937_64 rng(5);
   std::vector<FrameIndex> frames;
   for (const char* body : {"base", "left_link1", "left_link3", "left_link5", "left_gripper",
@@ -124,7 +123,7 @@ TEST(ModelTest, BatchPosesEqualSinglePoses) {
 }
 
 TEST(ModelTest, RefusesFramesOutsideTheConfiguration) {
-  const Model model = Model::LoadMjcf(kRobot);
+  const Model model = Model::LoadMjcf(testing::BundledRobotPath());
   try {
     model.frame("left_finger_a", FrameKind::kBody);
     FAIL();
@@ -143,7 +142,7 @@ TEST(ModelTest, RefusesFramesOutsideTheConfiguration) {
 
 // Writes a copy of the robot MJCF with one substitution, for error-path tests.
 std::filesystem::path Variant(const std::string& from, const std::string& to) {
-  std::ifstream in(kRobot);
+  std::ifstream in(testing::BundledRobotPath());
   std::stringstream text;
   text << in.rdbuf();
   std::string xml = text.str();

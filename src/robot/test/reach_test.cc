@@ -9,11 +9,11 @@
 
 #include "robot/ik.h"
 #include "robot/model.h"
+#include "testing/bundled.h"
 
 namespace saki::robot {
 namespace {
 
-const std::string kRobot = std::string(SAKI_ASSET_DIR) + "/robots/ranger_nero.xml";
 constexpr double kPi = std::numbers::pi;
 
 // A TCP orientation with approach axis (z) along `approach`, rolled by `roll` about it.
@@ -57,7 +57,7 @@ bool Reachable(const Model& model, const std::string& arm, const Eigen::Vector3d
 
 class ReachTest : public ::testing::Test {
  protected:
-  const Model model_ = Model::LoadMjcf(kRobot);
+  const Model model_ = Model::LoadMjcf(testing::BundledRobotPath());
   // The base front edge is at x = 0.37 m.
   const std::vector<Eigen::Vector3d> down_ = {{0, 0, -1}, {0.5, 0, -1}, {-0.3, 0, -1}};
   const std::vector<Eigen::Vector3d> forward_ = {

@@ -8,6 +8,7 @@
 
 #include "core/assets.h"
 #include "testing/allocation_counter.h"
+#include "testing/bundled.h"
 #include "wholebody/solver.h"
 
 namespace saki::wholebody {
@@ -15,17 +16,11 @@ namespace {
 
 using Eigen::Vector3d;
 
-const robot::Model& Robot() {
-  static const robot::Model model =
-      robot::Model::LoadMjcf(core::AssetPath("robots/ranger_nero.xml"));
-  return model;
-}
-
 // A problem with every term active somewhere: left-arm TCP, object and approach-guide goals of 1 to
 // 3 points, spheres near a
 // box and near each other, the body boxes, the view and fast base motion.
 Problem EveryTerm(int K, std::uint64_t seed, double base_step = 0.3) {
-  const robot::Model& model = Robot();
+  const robot::Model& model = testing::BundledRobot();
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<> u(-1, 1);
   Problem P;

@@ -17,18 +17,13 @@
 #include "core/error.h"
 #include "grounding/compile.h"
 #include "skill/object_model.h"
+#include "testing/bundled.h"
 
 namespace saki::wholebody {
 namespace {
 
 using Eigen::Vector3d;
 using Eigen::VectorXd;
-
-const robot::Model& Robot() {
-  static const robot::Model model =
-      robot::Model::LoadMjcf(core::AssetPath("robots/ranger_nero.xml"));
-  return model;
-}
 
 struct Task {
   scene::Scene scene;
@@ -63,7 +58,7 @@ void Print(const InvocationPlan& p) {
 // The bundled tasks' rigid transports (can, tape, pour), chained from the home posture: every
 // target within tolerance, nothing in collision, bounds kept, the plan within the limits.
 TEST(SolveTest, BundledTransportsAreSolved) {
-  const robot::Model& model = Robot();
+  const robot::Model& model = testing::BundledRobot();
   for (const char* name : {"l1", "s4", "s5", "tape_local"}) {
     const Task task = Compile(name);
     // The local tape scene's table reaches within 0.3 m of the origin: start clear of it.
@@ -91,7 +86,7 @@ TEST(SolveTest, BundledTransportsAreSolved) {
 // 200 seeded reachable target sets, each solved from the default posture: < 1 mm and < 1° at
 // every sample, bounds never violated.
 TEST(SolveTest, ReachableTargetSetsAreMetFromTheDefaultPosture) {
-  const robot::Model& model = Robot();
+  const robot::Model& model = testing::BundledRobot();
   double worst_position = 0, worst_angle = 0;
   int worst_iterations = 0;
   int bimanual = 0;
@@ -99,7 +94,7 @@ TEST(SolveTest, ReachableTargetSetsAreMetFromTheDefaultPosture) {
     // Every fifth set moves both arms on the one time base (one configuration per sample).
     const bool both = seed % 5 == 0;
     bimanual += both;
-    Reachable r = MakeReachable(Robot(), seed, 30, both);
+    Reachable r = MakeReachable(testing::BundledRobot(), seed, 30, both);
     // Smoothness and posture trade against the goals only as much as the true path needs.
     r.problem.weights.posture = 0.002;
     r.problem.weights.velocity = 0.002;
@@ -139,7 +134,7 @@ TEST(SolveTest, ReachableTargetSetsAreMetFromTheDefaultPosture) {
 // A replacement plan keeps the source plan up to the boundary bit for bit and meets the revised
 // targets after it.
 TEST(ReplanTest, KeepsTheSourcePlanUpToTheBoundaryBitForBit) {
-  const robot::Model& model = Robot();
+  const robot::Model& model = testing::BundledRobot();
   const Task task = Compile("s4");
   const grounding::InvocationTargets& targets = task.targets.invocations.front();
   const InvocationPlan source = Solve(model, targets, task.scene, model.HomeConfiguration());
@@ -197,7 +192,7 @@ TEST(ReplanTest, KeepsTheSourcePlanUpToTheBoundaryBitForBit) {
 // A replan takes at most SolveOptions::replan_iterations; replanning again from its result (the
 // executive's next tick) improves it further, and an uncapped replan runs to convergence.
 TEST(ReplanTest, RealTimeIterationsImproveTickByTick) {
-  const robot::Model& model = Robot();
+  const robot::Model& model = testing::BundledRobot();
   const Task task = Compile("s4");
   const grounding::InvocationTargets& targets = task.targets.invocations.front();
   const InvocationPlan source = Solve(model, targets, task.scene, model.HomeConfiguration());
@@ -231,7 +226,7 @@ TEST(ReplanTest, RealTimeIterationsImproveTickByTick) {
 
 // Targets beyond the arm's reach are reported with the failing sample, not papered over.
 TEST(SolveTest, UnreachableTargetsNameTheSample) {
-  const robot::Model& model = Robot();
+  const robot::Model& model = testing::BundledRobot();
   const Task task = Compile("s4");
   grounding::InvocationTargets targets = task.targets.invocations.front();
   const int j = static_cast<int>(targets.samples.size()) / 2;
@@ -253,7 +248,7 @@ TEST(SolveTest, UnreachableTargetsNameTheSample) {
 // Retiming of a solved path: the plan starts at rest, stops for each gripper command and waits,
 // and stays within every velocity limit (base: per world axis, so its speed is within both).
 TEST(TimePathTest, StopsAtGripperCommandsAndKeepsLimits) {
-  const robot::Model& model = Robot();
+  const robot::Model& model = testing::BundledRobot();
   const Task task = Compile("s4");
   const InvocationPlan p =
       Solve(model, task.targets.invocations.front(), task.scene, model.HomeConfiguration());
@@ -284,7 +279,7 @@ TEST(TimePathTest, StopsAtGripperCommandsAndKeepsLimits) {
 // the same time base (one configuration per sample), its gripper closing at support begin and
 // opening at support end.
 TEST(SolveTest, SupportingArmHoldsOnTheCommonTimeBase) {
-  const robot::Model& model = Robot();
+  const robot::Model& model = testing::BundledRobot();
   const Task task = Compile("tape_local");
   grounding::InvocationTargets targets = task.targets.invocations.front();
   const skill::ArmChoice other =
@@ -333,7 +328,7 @@ TEST(SolveTest, SupportingArmHoldsOnTheCommonTimeBase) {
 // and holds it (it is not optimised: the plan carries exactly that path); the stow posture is
 // inside the chassis footprint, above the chassis and outside the head cameras' images.
 TEST(SolveTest, IdleArmStowsOverTheApproach) {
-  const robot::Model& model = Robot();
+  const robot::Model& model = testing::BundledRobot();
   const Task task = Compile("s4");
   const grounding::InvocationTargets& targets = task.targets.invocations.front();
   const VectorXd start = model.HomeConfiguration();
@@ -393,7 +388,7 @@ TEST(SolveTest, IdleArmStowsOverTheApproach) {
 // The object to grasp is an obstacle over the free approach (the fingers must not swing through
 // it), and only then: from the straight final approach on the gripper closes in on it.
 TEST(BuildTest, TheObjectIsAnObstacleUntilThePregrasp) {
-  const robot::Model& model = Robot();
+  const robot::Model& model = testing::BundledRobot();
   const Task task = Compile("s4");
   const grounding::InvocationTargets& targets = task.targets.invocations.front();
   const InvocationProblem ip =
@@ -421,7 +416,7 @@ TEST(BuildTest, TheObjectIsAnObstacleUntilThePregrasp) {
 // (the fingers do not turn about the TCP beside the wall) and pull the last free samples onto
 // the approach line from behind the pre-grasp.
 TEST(SolveTest, TheFingersArriveTurnedAsTheyGrasp) {
-  const robot::Model& model = Robot();
+  const robot::Model& model = testing::BundledRobot();
   // L1's tape, from where its can disposal ends (the bundled local tape scene is at the edge of
   // reach: there the guided candidates fail and the unguided fallback plans it).
   const Task l1 = Compile("l1");
@@ -455,7 +450,7 @@ TEST(SolveTest, TheFingersArriveTurnedAsTheyGrasp) {
 // The plan file keeps what the robot needs: read back, it is the same timed plan; a plan for
 // other joints is refused with a clear message.
 TEST(PlanFileTest, RoundTripsAndRefusesOtherRobots) {
-  const robot::Model& model = Robot();
+  const robot::Model& model = testing::BundledRobot();
   const Task task = Compile("s4");
   const grounding::InvocationTargets& targets = task.targets.invocations.front();
   const InvocationPlan p = Solve(model, targets, task.scene, model.HomeConfiguration());
