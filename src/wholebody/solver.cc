@@ -18,16 +18,26 @@ BandedCholesky::BandedCholesky(int K, int n) : K_(K), n_(n) {}
 
 namespace {
 
-// Plain-loop kernels for n × n blocks (n ≤ 17 here): at these sizes they beat Eigen's blocked
-// products. Column-major, lower triangles where it says so.
+// Plain-loop kernels for n × n blocks: at these sizes they beat Eigen's blocked products. Column-
+// major, lower triangles where it says so. N > 0 fixes n at compile time (the loops unroll and
+// vectorise: the one-arm and two-arm sizes, 10 and 17); N = 0 takes n at run time.
+template <int N>
+constexpr int Size(int n) {
+  if constexpr (N > 0) {
+    return N;
+  } else {
+    return n;
+  }
+}
 
 // lower(D) −= A Aᵀ (inner loops run down columns: contiguous, vectorised).
-void SubtractLowerAAt(MatrixXd& D, const MatrixXd& A) {
-  const int n = static_cast<int>(D.rows()), m = static_cast<int>(A.cols());
+template <int N>
+void SubtractLowerAAt(double* D, const double* A, int n_runtime) {
+  const int n = Size<N>(n_runtime);
   for (int j = 0; j < n; ++j) {
-    double* Dj = D.data() + j * n;
-    for (int r = 0; r < m; ++r) {
-      const double* Ar = A.data() + r * n;
+    double* Dj = D + j * n;
+    for (int r = 0; r < n; ++r) {
+      const double* Ar = A + r * n;
       const double a = Ar[j];
       for (int i = j; i < n; ++i) Dj[i] -= Ar[i] * a;
     }
@@ -35,23 +45,23 @@ void SubtractLowerAAt(MatrixXd& D, const MatrixXd& A) {
 }
 
 // S −= A Bᵀ
-void SubtractABt(MatrixXd& S, const MatrixXd& A, const MatrixXd& B) {
-  const int rows = static_cast<int>(S.rows()), cols = static_cast<int>(S.cols());
-  const int m = static_cast<int>(A.cols());
-  for (int j = 0; j < cols; ++j) {
-    double* Sj = S.data() + j * rows;
-    for (int r = 0; r < m; ++r) {
-      const double* Ar = A.data() + r * rows;
-      const double b = B(j, r);
-      for (int i = 0; i < rows; ++i) Sj[i] -= Ar[i] * b;
+template <int N>
+void SubtractABt(double* S, const double* A, const double* B, int n_runtime) {
+  const int n = Size<N>(n_runtime);
+  for (int j = 0; j < n; ++j) {
+    double* Sj = S + j * n;
+    for (int r = 0; r < n; ++r) {
+      const double* Ar = A + r * n;
+      const double b = B[r * n + j];
+      for (int i = 0; i < n; ++i) Sj[i] -= Ar[i] * b;
     }
   }
 }
 
 // In-place Cholesky of lower(D) (right-looking); false unless positive definite.
-bool CholeskyInPlace(MatrixXd& D) {
-  const int n = static_cast<int>(D.rows());
-  double* d = D.data();
+template <int N>
+bool CholeskyInPlace(double* d, int n_runtime) {
+  const int n = Size<N>(n_runtime);
   for (int j = 0; j < n; ++j) {
     double* Dj = d + j * n;
     const double pivot = Dj[j];
@@ -69,78 +79,102 @@ bool CholeskyInPlace(MatrixXd& D) {
 }
 
 // S ← S L⁻ᵀ with L = lower(D): column j of the result is (S_j − Σ_{r<j} X_r L_jr) / L_jj.
-void SolveRightLowerTransposed(const MatrixXd& L, MatrixXd& S) {
-  const int n = static_cast<int>(L.rows()), rows = static_cast<int>(S.rows());
+template <int N>
+void SolveRightLowerTransposed(const double* L, double* S, int n_runtime) {
+  const int n = Size<N>(n_runtime);
   for (int j = 0; j < n; ++j) {
-    double* Sj = S.data() + j * rows;
+    double* Sj = S + j * n;
     for (int r = 0; r < j; ++r) {
-      const double* Sr = S.data() + r * rows;
-      const double f = L(j, r);
-      for (int i = 0; i < rows; ++i) Sj[i] -= Sr[i] * f;
+      const double* Sr = S + r * n;
+      const double f = L[r * n + j];
+      for (int i = 0; i < n; ++i) Sj[i] -= Sr[i] * f;
     }
-    const double inv = 1.0 / L(j, j);
-    for (int i = 0; i < rows; ++i) Sj[i] *= inv;
+    const double inv = 1.0 / L[j * n + j];
+    for (int i = 0; i < n; ++i) Sj[i] *= inv;
+  }
+}
+
+template <int N>
+bool FactorBlocks(std::vector<MatrixXd>& B, int K, int n_runtime, int first) {
+  const int n = Size<N>(n_runtime);
+  auto at = [&](int i, int j) { return B[Evaluator::BlockIndex(i, j)].data(); };
+  for (int k = first; k < K; ++k) {
+    double* D = at(k, k);
+    if (k >= 1) SubtractLowerAAt<N>(D, at(k, k - 1), n);
+    if (k >= 2) SubtractLowerAAt<N>(D, at(k, k - 2), n);
+    if (!CholeskyInPlace<N>(D, n)) return false;
+    // L_{k+1,k} = (S − L_{k+1,k−1} L_{k,k−1}ᵀ) L_kk⁻ᵀ; L_{k+2,k} = S L_kk⁻ᵀ.
+    if (k + 1 < K) {
+      double* S = at(k + 1, k);
+      if (k >= 1) SubtractABt<N>(S, at(k + 1, k - 1), at(k, k - 1), n);
+      SolveRightLowerTransposed<N>(D, S, n);
+    }
+    if (k + 2 < K) SolveRightLowerTransposed<N>(D, at(k + 2, k), n);
+  }
+  return true;
+}
+
+template <int N>
+void SolveBlocks(const std::vector<MatrixXd>& B, int K, int n_runtime, double* x, int first) {
+  const int n = Size<N>(n_runtime);
+  auto at = [&](int i, int j) { return B[Evaluator::BlockIndex(i, j)].data(); };
+  for (int k = first; k < K; ++k) {  // forward: L y = b
+    double* y = x + k * n;
+    for (int d = 1; d <= 2 && k - d >= first; ++d) {
+      const double* A = at(k, k - d);
+      const double* v = x + (k - d) * n;
+      for (int c = 0; c < n; ++c) {
+        for (int i = 0; i < n; ++i) y[i] -= A[c * n + i] * v[c];
+      }
+    }
+    const double* L = at(k, k);
+    for (int i = 0; i < n; ++i) {
+      double sum = y[i];
+      for (int r = 0; r < i; ++r) sum -= L[r * n + i] * y[r];
+      y[i] = sum / L[i * n + i];
+    }
+  }
+  for (int k = K - 1; k >= first; --k) {  // backward: Lᵀ x = y
+    double* v = x + k * n;
+    for (int d = 1; d <= 2 && k + d < K; ++d) {
+      const double* A = at(k + d, k);
+      const double* w = x + (k + d) * n;
+      for (int c = 0; c < n; ++c) {
+        double sum = 0;
+        for (int i = 0; i < n; ++i) sum += A[c * n + i] * w[i];
+        v[c] -= sum;
+      }
+    }
+    const double* L = at(k, k);
+    for (int i = n - 1; i >= 0; --i) {
+      double sum = v[i];
+      for (int r = i + 1; r < n; ++r) sum -= L[i * n + r] * v[r];
+      v[i] = sum / L[i * n + i];
+    }
   }
 }
 
 }  // namespace
 
 bool BandedCholesky::Factor(std::vector<MatrixXd>* blocks, int first) {
-  std::vector<MatrixXd>& B = *blocks;
-  auto at = [&](int i, int j) -> MatrixXd& { return B[Evaluator::BlockIndex(i, j)]; };
-  for (int k = first; k < K_; ++k) {
-    MatrixXd& D = at(k, k);
-    if (k >= 1) SubtractLowerAAt(D, at(k, k - 1));
-    if (k >= 2) SubtractLowerAAt(D, at(k, k - 2));
-    if (!CholeskyInPlace(D)) return false;
-    // L_{k+1,k} = (S − L_{k+1,k−1} L_{k,k−1}ᵀ) L_kk⁻ᵀ; L_{k+2,k} = S L_kk⁻ᵀ.
-    if (k + 1 < K_) {
-      MatrixXd& S = at(k + 1, k);
-      if (k >= 1) SubtractABt(S, at(k + 1, k - 1), at(k, k - 1));
-      SolveRightLowerTransposed(D, S);
-    }
-    if (k + 2 < K_) SolveRightLowerTransposed(D, at(k + 2, k));
+  switch (n_) {
+    case 10:
+      return FactorBlocks<10>(*blocks, K_, n_, first);
+    case 17:
+      return FactorBlocks<17>(*blocks, K_, n_, first);
+    default:
+      return FactorBlocks<0>(*blocks, K_, n_, first);
   }
-  return true;
 }
 
 void BandedCholesky::Solve(const std::vector<MatrixXd>& B, VectorXd* b, int first) const {
-  auto at = [&](int i, int j) -> const MatrixXd& { return B[Evaluator::BlockIndex(i, j)]; };
-  VectorXd& x = *b;
-  const int n = n_;
-  for (int k = first; k < K_; ++k) {  // forward: L y = b
-    double* y = x.data() + k * n;
-    for (int d = 1; d <= 2 && k - d >= first; ++d) {
-      const MatrixXd& A = at(k, k - d);
-      const double* v = x.data() + (k - d) * n;
-      for (int c = 0; c < n; ++c) {
-        for (int i = 0; i < n; ++i) y[i] -= A(i, c) * v[c];
-      }
-    }
-    const MatrixXd& L = at(k, k);
-    for (int i = 0; i < n; ++i) {
-      double sum = y[i];
-      for (int r = 0; r < i; ++r) sum -= L(i, r) * y[r];
-      y[i] = sum / L(i, i);
-    }
-  }
-  for (int k = K_ - 1; k >= first; --k) {  // backward: Lᵀ x = y
-    double* v = x.data() + k * n;
-    for (int d = 1; d <= 2 && k + d < K_; ++d) {
-      const MatrixXd& A = at(k + d, k);
-      const double* w = x.data() + (k + d) * n;
-      for (int c = 0; c < n; ++c) {
-        double sum = 0;
-        for (int i = 0; i < n; ++i) sum += A(i, c) * w[i];
-        v[c] -= sum;
-      }
-    }
-    const MatrixXd& L = at(k, k);
-    for (int i = n - 1; i >= 0; --i) {
-      double sum = v[i];
-      for (int r = i + 1; r < n; ++r) sum -= L(r, i) * v[r];
-      v[i] = sum / L(i, i);
-    }
+  switch (n_) {
+    case 10:
+      return SolveBlocks<10>(B, K_, n_, b->data(), first);
+    case 17:
+      return SolveBlocks<17>(B, K_, n_, b->data(), first);
+    default:
+      return SolveBlocks<0>(B, K_, n_, b->data(), first);
   }
 }
 
