@@ -35,7 +35,8 @@ struct Fields<wholebody::PlanSummary> {
   static constexpr const char* kDoc = "What the whole-body solve did.";
   static void Describe(FieldTable<wholebody::PlanSummary>& f) {
     using S = wholebody::PlanSummary;
-    f.Add("status", &S::status, "ok, unreachable, in_collision or not_converged");
+    f.Add("status", &S::status,
+          "ok, unreachable, in_collision, not_converged or timing_infeasible");
     f.Add("message", &S::message, "what went wrong, where and by how much; ok otherwise");
     f.Add("converged", &S::converged, "the solver met a convergence criterion");
     f.Add("solver_reason", &S::solver_reason, "why the solver stopped");

@@ -317,6 +317,32 @@ void SegmentExtremes(double q0, double q1, double v0, double v1, double inv_h, d
   *vpeak = v;
 }
 
+// How far a Hermite segment of duration h passes beyond the interval between its end positions
+// (0 when it stays between them): where v(τ) = v0 + B τ + A τ² vanishes inside the segment,
+// q(τ) = q0 + h (v0 τ + B τ²/2 + A τ³/3).
+double SegmentExcursion(double q0, double q1, double v0, double v1, double h) {
+  const double delta = (q1 - q0) / h;
+  const double A = -6 * delta + 3 * (v0 + v1), B = 6 * delta - 4 * v0 - 2 * v1;
+  const double lo = std::min(q0, q1), hi = std::max(q0, q1);
+  double excursion = 0;
+  auto at = [&](double tau) {
+    if (!(tau > 0 && tau < 1)) return;
+    const double q = q0 + h * tau * (v0 + tau * (B / 2 + tau * A / 3));
+    excursion = std::max({excursion, q - hi, lo - q});
+  };
+  if (std::abs(A) > 1e-300) {
+    const double disc = B * B - 4 * A * v0;
+    if (disc >= 0) {
+      const double r = std::sqrt(disc);
+      at((-B + r) / (2 * A));
+      at((-B - r) / (2 * A));
+    }
+  } else if (std::abs(B) > 1e-300) {
+    at(-v0 / B);
+  }
+  return excursion;
+}
+
 }  // namespace
 
 RetimeResult Retime(const std::vector<VectorXd>& q, const VectorXd& vmax, const VectorXd& amax,
@@ -419,6 +445,14 @@ RetimeResult Retime(const std::vector<VectorXd>& q, const VectorXd& vmax, const 
   }
   out.t.assign(N, 0.0);
   for (int i = 0; i + 1 < N; ++i) out.t[i + 1] = out.t[i] + h[i];
+  for (int j = 0; j < D; ++j) {
+    const double e =
+        SegmentExcursion(q[0][j], q[1][j], out.velocity[0][j], out.velocity[1][j], h[0]);
+    if (e > out.start_excursion) {
+      out.start_excursion = e;
+      out.start_excursion_coordinate = j;
+    }
+  }
   return out;
 }
 

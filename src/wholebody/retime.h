@@ -22,6 +22,14 @@ struct RetimeResult {
   std::vector<double> t;                  ///< [s] from 0, strictly increasing
   std::vector<Eigen::VectorXd> velocity;  ///< per waypoint; the first is the start velocity
   int repair_passes = 0;                  ///< segments slowed after the profile (0: none)
+  /// How far the first segment carries a coordinate beyond the interval between the first two
+  /// waypoints [its unit: m or rad], and which coordinate (−1: none). From rest it is 0; from a
+  /// moving start that the path cannot absorb within the limits (the robot moving one way, the
+  /// path turning back or stopping too soon), the first segment is stretched at the start velocity
+  /// and its curve leaves the path — a caller that checked the waypoints for collisions should
+  /// not send such a plan (Replan reports it as `timing_infeasible`).
+  double start_excursion = 0;
+  int start_excursion_coordinate = -1;
 };
 
 /// Throws saki::Error on fewer than two waypoints, mismatched sizes, non-positive limits, a start

@@ -29,6 +29,8 @@ const char* StatusName(Status status) {
       return "in_collision";
     case Status::kNotConverged:
       return "not_converged";
+    case Status::kTimingInfeasible:
+      return "timing_infeasible";
   }
   return "?";
 }
@@ -310,7 +312,8 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
 
 robot::TimedPlan TimePath(const robot::Model& model, const std::vector<VectorXd>& z,
                           const std::vector<GripperEvent>& gripper, const VectorXd& start_velocity,
-                          double gripper_dwell, std::vector<int>* plan_index) {
+                          double gripper_dwell, std::vector<int>* plan_index,
+                          RetimeResult* first_piece) {
   const int K = static_cast<int>(z.size());
   SAKI_THROW_UNLESS(K >= 2, "TimePath: needs at least two samples");
   SAKI_THROW_UNLESS(std::isfinite(gripper_dwell) && gripper_dwell >= 0,
@@ -348,6 +351,7 @@ robot::TimedPlan TimePath(const robot::Model& model, const std::vector<VectorXd>
   for (const int end : stops) {
     piece.assign(z.begin() + begin, z.begin() + end + 1);
     const RetimeResult r = Retime(piece, vmax, amax, v0);
+    if (first_piece != nullptr && begin == 0) *first_piece = r;
     const double t0 = plan.t.back();
     for (int i = 1; i <= end - begin; ++i) {
       plan.t.push_back(t0 + r.t[i]);
@@ -498,8 +502,20 @@ InvocationPlan Replan(const robot::Model& model, const InvocationPlan& source,
     if (e.sample > boundary) rest_gripper.push_back({e.sample - boundary, e.arm, e.opening});
   }
   std::vector<int> rest_index;
-  const robot::TimedPlan tail =
-      TimePath(model, rest, rest_gripper, source.plan.zdot[pb], options.gripper_dwell, &rest_index);
+  RetimeResult first_piece;
+  const robot::TimedPlan tail = TimePath(model, rest, rest_gripper, source.plan.zdot[pb],
+                                         options.gripper_dwell, &rest_index, &first_piece);
+  if (out.summary.status == Status::kOk &&
+      first_piece.start_excursion > options.max_start_excursion) {
+    out.summary.status = Status::kTimingInfeasible;
+    out.summary.message =
+        "sample " + std::to_string(boundary) +
+        " (the boundary): the robot's motion there cannot be absorbed by the revised path — its "
+        "first segment carries " +
+        model.config_names()[first_piece.start_excursion_coordinate] + " " +
+        core::Format("%.3f", first_piece.start_excursion) + " past the next sample (limit " +
+        core::Format("%.3f", options.max_start_excursion) + ")";
+  }
   robot::TimedPlan& plan = out.plan;
   plan.id = source.plan.id;
   plan.start_time = source.plan.start_time;

@@ -12,16 +12,21 @@
 #include "scene/scene.h"
 #include "wholebody/build.h"
 #include "wholebody/problem.h"
+#include "wholebody/retime.h"
 #include "wholebody/solver.h"
 
 /// wholebody::Solve — targets to a timed whole-body plan (paper §Whole-Body Kinematic Imitation).
 namespace saki::wholebody {
 
 enum class Status {
-  kOk,           ///< converged, every target within tolerance
-  kUnreachable,  ///< converged, but a target is beyond the tolerance (the message names it)
-  kInCollision,  ///< the targets are met but a robot part is inside a scene entity
-  kNotConverged  ///< the solver stopped without converging and a target is beyond the tolerance
+  kOk,            ///< converged, every target within tolerance
+  kUnreachable,   ///< converged, but a target is beyond the tolerance (the message names it)
+  kInCollision,   ///< the targets are met but a robot part is inside a scene entity
+  kNotConverged,  ///< the solver stopped without converging and a target is beyond the tolerance
+  /// a replacement path that meets its targets but cannot be timed from the robot's motion at
+  /// the boundary without leaving it (SolveOptions::max_start_excursion): the robot moves too
+  /// fast toward where the revised path turns or stops
+  kTimingInfeasible
 };
 const char* StatusName(Status status);
 
@@ -83,6 +88,15 @@ struct SolveOptions {
   /// on its target errors like any solve: a revision too large for the iterations allowed ends
   /// `not_converged`.
   int replan_iterations = 1;
+  /// [m or rad] how far the first retimed segment of a replacement plan may carry a coordinate
+  /// past the path's next sample (RetimeResult::start_excursion) before the replan is
+  /// `timing_infeasible`: between samples the plan follows a cubic through the boundary velocity,
+  /// and a path it cannot absorb would be left, unchecked for collisions.
+  /// Measured 2026-12-18 (`saki eval`, 15 seeds): about half the executive's replans exceed
+  /// 0.02 and 0.05 (median 0.08, up to 0.8; S4 seed 14: a 0.16 m base overshoot), yet rejecting
+  /// them left the closed-loop success unchanged (S4 13/15, L1 12/15 at 0.05): the executive
+  /// keeps its source plan and replans again from a later boundary.
+  double max_start_excursion = 0.05;
 };
 
 /// The solved path of one invocation, before and after retiming.
@@ -119,11 +133,12 @@ InvocationPlan Replan(const robot::Model& model, const InvocationPlan& source,
 /// samples' times.
 /// The plan comes to rest at every gripper command after the first sample and dwells there for
 /// `gripper_dwell` seconds (the sample is repeated); `plan_index` receives, per path sample, its
-/// index in the plan.
+/// index in the plan. `first_piece`, if given, receives the first piece's retiming (its
+/// `start_excursion` says whether the start velocity left the path).
 robot::TimedPlan TimePath(const robot::Model& model, const std::vector<Eigen::VectorXd>& z,
                           const std::vector<GripperEvent>& gripper,
                           const Eigen::VectorXd& start_velocity, double gripper_dwell,
-                          std::vector<int>* plan_index);
+                          std::vector<int>* plan_index, RetimeResult* first_piece = nullptr);
 
 /// Seeds `problem->z_init` sample by sample: from the first goal on, each sample minimises its
 /// own goals, the posture, self-clearance and the smoothness terms against the two samples before

@@ -110,6 +110,26 @@ TEST(RetimeTest, StraightLineMatchesTheBangBangOptimum) {
   EXPECT_NEAR(r.t.back(), 1.5, 0.08);
 }
 
+// A moving start the path can absorb stays on it; one it cannot (4 cm of path ahead, a stopping
+// distance of 0.4 m) is reported as the first segment's excursion, with the coordinate.
+TEST(RetimeTest, AStartVelocityThePathCannotAbsorbIsReported) {
+  const VectorXd vmax = VectorXd::Constant(2, 1.0), amax = VectorXd::Constant(2, 1.0);
+  std::vector<VectorXd> long_path, short_path;
+  for (int i = 0; i <= 40; ++i) long_path.push_back(Eigen::Vector2d(0.05 * i, 0.0));
+  for (int i = 0; i <= 2; ++i) short_path.push_back(Eigen::Vector2d(0.0, 0.02 * i));
+  const RetimeResult rest = Retime(long_path, vmax, amax, VectorXd::Zero(2));
+  EXPECT_EQ(rest.start_excursion, 0.0);
+  EXPECT_EQ(rest.start_excursion_coordinate, -1);
+  const RetimeResult moving = Retime(long_path, vmax, amax, Eigen::Vector2d(0.6, 0.0));
+  EXPECT_LT(moving.start_excursion, 1e-9);
+  EXPECT_LE(LimitRatio(long_path, moving, vmax, amax), 1.0 + 1e-9);
+  const RetimeResult fast = Retime(short_path, vmax, amax, Eigen::Vector2d(0.0, 0.9));
+  std::printf("0.9 m/s into 4 cm of path: the first segment passes %.3f m beyond the next sample\n",
+              fast.start_excursion);
+  EXPECT_EQ(fast.start_excursion_coordinate, 1);
+  EXPECT_GT(fast.start_excursion, 0.1);
+}
+
 TEST(RetimeTest, ErrorsNameTheProblem) {
   const std::vector<VectorXd> q = {VectorXd::Zero(2), VectorXd::Ones(2)};
   EXPECT_THAT([&] { Retime({q[0]}, VectorXd::Ones(2), VectorXd::Ones(2), VectorXd::Zero(2)); },

@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <random>
@@ -146,13 +147,15 @@ TEST(ReplanTest, KeepsTheSourcePlanUpToTheBoundaryBitForBit) {
   ASSERT_GT(revised.changed_samples, 0);
   const int boundary = source.problem.first_transport + j_b;
   // As the executive replans: the real-time replan (one iteration), run to convergence when that
-  // does not meet the revised targets yet.
-  InvocationPlan replan =
-      Replan(model, source, revised.targets, task.scene, boundary, SolveOptions{});
+  // does not meet the revised targets yet. The timing from the boundary is judged in
+  // ReplanTest.AMotionTheRevisedPathCannotAbsorbIsReported; here it is not.
+  SolveOptions options;
+  options.max_start_excursion = std::numeric_limits<double>::infinity();
+  InvocationPlan replan = Replan(model, source, revised.targets, task.scene, boundary, options);
   std::printf("replan: %s, %d iterations, %.2f ms\n", replan.summary.message.c_str(),
               replan.summary.iterations, 1e3 * replan.summary.seconds);
   if (replan.summary.status == Status::kNotConverged) {
-    SolveOptions uncapped;
+    SolveOptions uncapped = options;
     uncapped.replan_iterations = 0;
     replan = Replan(model, source, revised.targets, task.scene, boundary, uncapped);
     std::printf("uncapped replan: %s, %d iterations, %.2f ms\n", replan.summary.message.c_str(),
@@ -187,6 +190,36 @@ TEST(ReplanTest, KeepsTheSourcePlanUpToTheBoundaryBitForBit) {
   for (std::size_t i = 0; i < replan.plan.zdot.size(); ++i) {
     EXPECT_TRUE((replan.plan.zdot[i].cwiseAbs().array() <= vmax.array() * (1 + 1e-9)).all());
   }
+}
+
+// The same revision, judged as the executive's replans are: the robot's motion at the boundary
+// cannot be absorbed by the re-solved path within the limits (its first retimed segment would
+// carry a wrist joint 0.14 rad past the next sample, unchecked for collisions), so the replan is
+// `timing_infeasible`, names the boundary and the joint, and still keeps the prefix.
+TEST(ReplanTest, AMotionTheRevisedPathCannotAbsorbIsReported) {
+  const robot::Model& model = testing::BundledRobot();
+  const Task task = Compile("s4");
+  const grounding::InvocationTargets& targets = task.targets.invocations.front();
+  const InvocationPlan source = Solve(model, targets, task.scene, model.HomeConfiguration());
+  ASSERT_EQ(source.summary.status, Status::kOk) << source.summary.message;
+  const int j_b = static_cast<int>(targets.samples.size()) / 3;
+  const grounding::RetargetResult revised =
+      grounding::Retarget(targets, targets.samples[j_b].s, Eigen::Vector2d(0.04, -0.03));
+  const int boundary = source.problem.first_transport + j_b;
+  SolveOptions uncapped;
+  uncapped.replan_iterations = 0;
+  const InvocationPlan replan =
+      Replan(model, source, revised.targets, task.scene, boundary, uncapped);
+  std::printf("replan: %s\n", replan.summary.message.c_str());
+  EXPECT_EQ(replan.summary.status, Status::kTimingInfeasible);
+  EXPECT_THAT(replan.summary.message,
+              ::testing::HasSubstr("sample " + std::to_string(boundary) + " (the boundary)"));
+  EXPECT_THAT(replan.summary.message, ::testing::HasSubstr("left_j"));
+  for (int k = 0; k <= boundary; ++k) ASSERT_EQ(replan.z[k], source.z[k]) << "sample " << k;
+  // Allowed any excursion, the same replan is ok: only the timing judgement differs.
+  uncapped.max_start_excursion = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(Replan(model, source, revised.targets, task.scene, boundary, uncapped).summary.status,
+            Status::kOk);
 }
 
 // A replan takes at most SolveOptions::replan_iterations; replanning again from its result (the
