@@ -132,20 +132,37 @@ TEST(SolveTest, ReachableTargetSetsAreMetFromTheDefaultPosture) {
       bimanual, worst_position, worst_angle, worst_iterations);
 }
 
+// The bundled can disposal solved from home, and its destination shifted by `shift` from a
+// boundary a third into the transfer (what the executive's replans revise).
+struct CanRevision {
+  Task task;
+  InvocationPlan source;
+  grounding::RetargetResult revised;
+  int boundary = 0;
+};
+CanRevision ReviseCanDisposal(const Eigen::Vector2d& shift) {
+  const robot::Model& model = testing::BundledRobot();
+  CanRevision r{Compile("s4"), {}, {}, 0};
+  const grounding::InvocationTargets& targets = r.task.targets.invocations.front();
+  r.source = Solve(model, targets, r.task.scene, model.HomeConfiguration());
+  const int j_b = static_cast<int>(targets.samples.size()) / 3;  // during the transfer
+  r.revised = grounding::Retarget(targets, targets.samples[j_b].s, shift);
+  r.boundary = r.source.problem.first_transport + j_b;
+  return r;
+}
+
 // A replacement plan keeps the source plan up to the boundary bit for bit and meets the revised
 // targets after it.
 TEST(ReplanTest, KeepsTheSourcePlanUpToTheBoundaryBitForBit) {
   const robot::Model& model = testing::BundledRobot();
-  const Task task = Compile("s4");
+  const CanRevision rev = ReviseCanDisposal(Eigen::Vector2d(0.04, -0.03));
+  const Task& task = rev.task;
   const grounding::InvocationTargets& targets = task.targets.invocations.front();
-  const InvocationPlan source = Solve(model, targets, task.scene, model.HomeConfiguration());
+  const InvocationPlan& source = rev.source;
   ASSERT_EQ(source.summary.status, Status::kOk) << source.summary.message;
-  const int j_b = static_cast<int>(targets.samples.size()) / 3;  // during the transfer
-  const double s_b = targets.samples[j_b].s;
-  const grounding::RetargetResult revised =
-      grounding::Retarget(targets, s_b, Eigen::Vector2d(0.04, -0.03));
+  const grounding::RetargetResult& revised = rev.revised;
   ASSERT_GT(revised.changed_samples, 0);
-  const int boundary = source.problem.first_transport + j_b;
+  const int boundary = rev.boundary;
   // As the executive replans: the real-time replan (one iteration), run to convergence when that
   // does not meet the revised targets yet. The timing from the boundary is judged in
   // ReplanTest.AMotionTheRevisedPathCannotAbsorbIsReported; here it is not.
@@ -198,14 +215,12 @@ TEST(ReplanTest, KeepsTheSourcePlanUpToTheBoundaryBitForBit) {
 // `timing_infeasible`, names the boundary and the joint, and still keeps the prefix.
 TEST(ReplanTest, AMotionTheRevisedPathCannotAbsorbIsReported) {
   const robot::Model& model = testing::BundledRobot();
-  const Task task = Compile("s4");
-  const grounding::InvocationTargets& targets = task.targets.invocations.front();
-  const InvocationPlan source = Solve(model, targets, task.scene, model.HomeConfiguration());
+  const CanRevision rev = ReviseCanDisposal(Eigen::Vector2d(0.04, -0.03));
+  const Task& task = rev.task;
+  const InvocationPlan& source = rev.source;
   ASSERT_EQ(source.summary.status, Status::kOk) << source.summary.message;
-  const int j_b = static_cast<int>(targets.samples.size()) / 3;
-  const grounding::RetargetResult revised =
-      grounding::Retarget(targets, targets.samples[j_b].s, Eigen::Vector2d(0.04, -0.03));
-  const int boundary = source.problem.first_transport + j_b;
+  const grounding::RetargetResult& revised = rev.revised;
+  const int boundary = rev.boundary;
   SolveOptions uncapped;
   uncapped.replan_iterations = 0;
   const InvocationPlan replan =
@@ -226,14 +241,12 @@ TEST(ReplanTest, AMotionTheRevisedPathCannotAbsorbIsReported) {
 // executive's next tick) improves it further, and an uncapped replan runs to convergence.
 TEST(ReplanTest, RealTimeIterationsImproveTickByTick) {
   const robot::Model& model = testing::BundledRobot();
-  const Task task = Compile("s4");
-  const grounding::InvocationTargets& targets = task.targets.invocations.front();
-  const InvocationPlan source = Solve(model, targets, task.scene, model.HomeConfiguration());
+  const CanRevision rev = ReviseCanDisposal(Eigen::Vector2d(-0.05, 0.04));
+  const Task& task = rev.task;
+  const InvocationPlan& source = rev.source;
   ASSERT_EQ(source.summary.status, Status::kOk) << source.summary.message;
-  const int j_b = static_cast<int>(targets.samples.size()) / 3;
-  const grounding::RetargetResult revised =
-      grounding::Retarget(targets, targets.samples[j_b].s, Eigen::Vector2d(-0.05, 0.04));
-  const int boundary = source.problem.first_transport + j_b;
+  const grounding::RetargetResult& revised = rev.revised;
+  const int boundary = rev.boundary;
   SolveOptions one;
   one.replan_iterations = 1;
   const InvocationPlan first = Replan(model, source, revised.targets, task.scene, boundary, one);
