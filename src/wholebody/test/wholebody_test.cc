@@ -216,24 +216,22 @@ TEST(ReplanTest, KeepsTheSourcePlanUpToTheBoundaryBitForBit) {
 TEST(ReplanTest, AMotionTheRevisedPathCannotAbsorbIsReported) {
   const robot::Model& model = testing::BundledRobot();
   const CanRevision rev = ReviseCanDisposal(Eigen::Vector2d(0.04, -0.03));
-  const Task& task = rev.task;
-  const InvocationPlan& source = rev.source;
-  ASSERT_EQ(source.summary.status, Status::kOk) << source.summary.message;
-  const grounding::RetargetResult& revised = rev.revised;
+  ASSERT_EQ(rev.source.summary.status, Status::kOk) << rev.source.summary.message;
   const int boundary = rev.boundary;
   SolveOptions uncapped;
   uncapped.replan_iterations = 0;
   const InvocationPlan replan =
-      Replan(model, source, revised.targets, task.scene, boundary, uncapped);
+      Replan(model, rev.source, rev.revised.targets, rev.task.scene, boundary, uncapped);
   std::printf("replan: %s\n", replan.summary.message.c_str());
   EXPECT_EQ(replan.summary.status, Status::kTimingInfeasible);
   EXPECT_THAT(replan.summary.message,
               ::testing::HasSubstr("sample " + std::to_string(boundary) + " (the boundary)"));
   EXPECT_THAT(replan.summary.message, ::testing::HasSubstr("left_j"));
-  for (int k = 0; k <= boundary; ++k) ASSERT_EQ(replan.z[k], source.z[k]) << "sample " << k;
+  for (int k = 0; k <= boundary; ++k) ASSERT_EQ(replan.z[k], rev.source.z[k]) << "sample " << k;
   // Allowed any excursion, the same replan is ok: only the timing judgement differs.
   uncapped.max_start_excursion = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(Replan(model, source, revised.targets, task.scene, boundary, uncapped).summary.status,
+  EXPECT_EQ(Replan(model, rev.source, rev.revised.targets, rev.task.scene, boundary, uncapped)
+                .summary.status,
             Status::kOk);
 }
 
@@ -242,19 +240,18 @@ TEST(ReplanTest, AMotionTheRevisedPathCannotAbsorbIsReported) {
 TEST(ReplanTest, RealTimeIterationsImproveTickByTick) {
   const robot::Model& model = testing::BundledRobot();
   const CanRevision rev = ReviseCanDisposal(Eigen::Vector2d(-0.05, 0.04));
-  const Task& task = rev.task;
-  const InvocationPlan& source = rev.source;
-  ASSERT_EQ(source.summary.status, Status::kOk) << source.summary.message;
-  const grounding::RetargetResult& revised = rev.revised;
+  ASSERT_EQ(rev.source.summary.status, Status::kOk) << rev.source.summary.message;
   const int boundary = rev.boundary;
   SolveOptions one;
   one.replan_iterations = 1;
-  const InvocationPlan first = Replan(model, source, revised.targets, task.scene, boundary, one);
-  const InvocationPlan second = Replan(model, first, revised.targets, task.scene, boundary, one);
+  const InvocationPlan first =
+      Replan(model, rev.source, rev.revised.targets, rev.task.scene, boundary, one);
+  const InvocationPlan second =
+      Replan(model, first, rev.revised.targets, rev.task.scene, boundary, one);
   SolveOptions uncapped;
   uncapped.replan_iterations = 0;
   const InvocationPlan full =
-      Replan(model, source, revised.targets, task.scene, boundary, uncapped);
+      Replan(model, rev.source, rev.revised.targets, rev.task.scene, boundary, uncapped);
   std::printf("replan cost: one iteration %.6f, two ticks %.6f, converged %.6f (%d iterations)\n",
               first.summary.total_cost, second.summary.total_cost, full.summary.total_cost,
               full.summary.iterations);
@@ -266,7 +263,7 @@ TEST(ReplanTest, RealTimeIterationsImproveTickByTick) {
   EXPECT_LE(full.summary.total_cost, first.summary.total_cost);
   for (const InvocationPlan* p : {&first, &second, &full}) {
     EXPECT_EQ(p->summary.status, Status::kOk) << p->summary.message;
-    for (int k = 0; k <= boundary; ++k) ASSERT_EQ(p->z[k], source.z[k]) << "sample " << k;
+    for (int k = 0; k <= boundary; ++k) ASSERT_EQ(p->z[k], rev.source.z[k]) << "sample " << k;
   }
 }
 
