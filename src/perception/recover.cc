@@ -29,6 +29,8 @@ constexpr double kInlierDistance = 0.01;  // [m] a point this close to the fitte
 constexpr double kPlateThickness = 0.02;  // [m] a board's thickness (its back is never seen)
 // [rad] scale of the previous frame's rotation prior, and its growth per second of gap
 constexpr double kPriorTurn = 0.15, kPriorTurnRate = 0.3;
+// A fit with fewer of the points on its surface is not measured.
+constexpr double kMinInlierFraction = 0.8;
 // A fit whose silhouette covers more than this fraction of background seen behind it is wrong.
 constexpr double kMaxContradiction = 0.1;
 
@@ -256,6 +258,74 @@ struct Pose {
   Matrix3d R = Matrix3d::Identity();  // R_WO
 };
 
+// What a fitted primitive's silhouette must agree with in one frame. The silhouette is the
+// convex hull of the projected outline samples (edges or rims: the primitives are convex); its
+// samples must fall on pixels the object may cover — its own mask, the hand's, or something
+// nearer (an occluder), or where the camera has no depth — and the visible mask's boundary
+// must lie inside it. Both as residuals in metres at the object's distance, beyond a dead zone
+// of kOutlineDeadZone px (a tracker's masks are a pixel or two off). Point residuals alone
+// cannot tell a box's 5 cm side from its 4 cm side once boundary pixels are eroded, nor which
+// way a box mostly hidden under a hand lies; the outline can.
+constexpr double kOutlineDeadZone = 1.5;            // [px]
+constexpr double kOutlineScale = 2.0;               // [px] Cauchy scale of the outline residuals
+constexpr std::size_t kOutlineBoundaryPoints = 48;  // mask boundary points used, at most
+// Weight of each outline residual against a point's. Measured on 10 seeded demonstrations of
+// each task (bench/perception.sh): 1 leaves the eraser's fits as they were (points decide), 8
+// halves its error, 16 brings it to ~5 mm; the cans and cups improve too.
+constexpr double kOutlineWeight = 16;
+struct Outline {
+  const std::vector<Vector3d>* samples = nullptr;  // outline samples, object frame
+  core::SE3 X_CW;
+  const StereoCalibration* cal = nullptr;
+  cv::Rect roi;                       // the region of `to_allowed` (inside the image)
+  cv::Mat to_allowed;                 // CV_32F over roi: px to the nearest allowed pixel
+  std::vector<cv::Point2f> boundary;  // the visible mask's boundary (image pixels)
+  double weight = kOutlineWeight;
+
+  int size() const { return static_cast<int>(samples->size() + boundary.size()); }
+
+  // Distance map at a (sub)pixel of the image, bilinear; outside the region, the border's value
+  // plus the distance to it.
+  double ToAllowed(double u, double v) const {
+    const double x = u - roi.x, y = v - roi.y;
+    const double cx = std::clamp(x, 0.0, roi.width - 1.0),
+                 cy = std::clamp(y, 0.0, roi.height - 1.0);
+    const int x0 = std::min(static_cast<int>(cx), roi.width - 2 < 0 ? 0 : roi.width - 2);
+    const int y0 = std::min(static_cast<int>(cy), roi.height - 2 < 0 ? 0 : roi.height - 2);
+    const int x1 = std::min(x0 + 1, roi.width - 1), y1 = std::min(y0 + 1, roi.height - 1);
+    const double fx = cx - x0, fy = cy - y0;
+    const double value =
+        (1 - fy) * ((1 - fx) * to_allowed.at<float>(y0, x0) + fx * to_allowed.at<float>(y0, x1)) +
+        fy * ((1 - fx) * to_allowed.at<float>(y1, x0) + fx * to_allowed.at<float>(y1, x1));
+    // Beyond the image nothing is known: only the distance to the region inside it counts.
+    const double iu = std::clamp(u, 0.0, cal->width - 1.0),
+                 iv = std::clamp(v, 0.0, cal->height - 1.0);
+    return value + std::hypot(iu - roi.x - cx, iv - roi.y - cy);
+  }
+
+  // Appends the residuals of the primitive at (R, centre) to r from index `at`.
+  void Residuals(const Matrix3d& R, const Vector3d& centre, Eigen::VectorXd* r, long at) const {
+    // In the point residuals' unit: kOutlineScale px beyond the dead zone count as one robust
+    // scale.
+    const double metres_per_px = kRobustScale / kOutlineScale;
+    std::vector<cv::Point2f> projected;
+    projected.reserve(samples->size());
+    for (const Vector3d& s : *samples) {
+      const Vector3d q = X_CW * (R * s + centre);
+      const double z = std::max(q.z(), 0.05);
+      const double u = cal->fx * q.x() / z + cal->cx, v = cal->fy * q.y() / z + cal->cy;
+      projected.emplace_back(static_cast<float>(u), static_cast<float>(v));
+      (*r)[at++] = metres_per_px * std::max(0.0, ToAllowed(u, v) - kOutlineDeadZone);
+    }
+    std::vector<cv::Point2f> hull;
+    cv::convexHull(projected, hull);
+    for (const cv::Point2f& b : boundary) {
+      const double inside = cv::pointPolygonTest(hull, b, /*measureDist=*/true);
+      (*r)[at++] = metres_per_px * std::max(0.0, -inside - kOutlineDeadZone);
+    }
+  }
+};
+
 struct FitResult {
   Pose pose;
   double cost = 0;
@@ -278,6 +348,9 @@ class ShapeFit {
     prior_ = R;
     prior_weight_ = std::sqrt(double(points_.size())) * kRobustScale / scale;
   }
+
+  /// Silhouette residuals (see Outline); `outline` must outlive the fit.
+  void SetOutline(const Outline* outline) { outline_ = outline; }
 
   // The points within kInlierDistance of the primitive at `pose`.
   std::vector<Vector3d> Inliers(const Pose& pose) const {
@@ -311,7 +384,8 @@ class ShapeFit {
       }
       // IRLS weights of the Cauchy loss.
       Eigen::VectorXd w(r.size());
-      for (int i = 0; i < r.size(); ++i) w[i] = 1.0 / (1.0 + std::pow(r[i] / kRobustScale, 2));
+      for (int i = 0; i < r.size(); ++i)
+        w[i] = Weight(i, r.size()) / (1.0 + std::pow(r[i] / kRobustScale, 2));
       const Eigen::MatrixXd JtW = J.transpose() * w.asDiagonal();
       const Eigen::MatrixXd H = JtW * J;
       const Eigen::VectorXd g = JtW * r;
@@ -377,7 +451,8 @@ class ShapeFit {
     const Pose p = Apply(base, x);
     const long n = static_cast<long>(points_.size());
     const bool cylinder = shape_.kind == ObjectShape::Kind::kCylinder;
-    r->resize(n + (prior_ ? (cylinder ? 3 : 9) : 0));
+    const long n_prior = prior_ ? (cylinder ? 3 : 9) : 0;
+    r->resize(n + n_prior + (outline_ ? outline_->size() : 0));
     const Matrix3d Rt = p.R.transpose();
     for (long i = 0; i < n; ++i) {
       (*r)[i] = SignedDistance(shape_, Rt * (points_[std::size_t(i)] - p.centre));
@@ -391,10 +466,16 @@ class ShapeFit {
           r->segment<3>(n + 3 * c) = prior_weight_ * (p.R.col(c) - prior_->col(c));
       }
     }
+    if (outline_) outline_->Residuals(p.R, p.centre, r, n + n_prior);
   }
-  static double RobustCost(const Eigen::VectorXd& r) {
+  // The outline's residuals (the last ones) weigh Outline::weight each, the rest 1.
+  double Weight(long i, long size) const {
+    return outline_ && i >= size - outline_->size() ? outline_->weight : 1.0;
+  }
+  double RobustCost(const Eigen::VectorXd& r) const {
     double c = 0;
-    for (int i = 0; i < r.size(); ++i) c += std::log1p(std::pow(r[i] / kRobustScale, 2));
+    for (int i = 0; i < r.size(); ++i)
+      c += Weight(i, r.size()) * std::log1p(std::pow(r[i] / kRobustScale, 2));
     return 0.5 * kRobustScale * kRobustScale * c;
   }
 
@@ -402,6 +483,7 @@ class ShapeFit {
   const std::vector<Vector3d>& points_;
   std::optional<Matrix3d> prior_;
   double prior_weight_ = 0;
+  const Outline* outline_ = nullptr;
 };
 
 Vector3d Centroid(const std::vector<Vector3d>& points) {
@@ -429,6 +511,13 @@ std::array<Matrix3d, 4> BoxSymmetries() {
 double RotationAngle(const Matrix3d& A, const Matrix3d& B) {
   const double c = std::clamp(0.5 * ((A.transpose() * B).trace() - 1), -1.0, 1.0);
   return std::acos(c);
+}
+
+// The angle between two box rotations, up to the box's symmetries.
+double SymmetricAngle(const Matrix3d& A, const Matrix3d& B) {
+  double a = RotationAngle(A, B);
+  for (const Matrix3d& S : BoxSymmetries()) a = std::min(a, RotationAngle(A * S, B));
+  return a;
 }
 
 // Starting poses for a frame with no recent estimate: the visible surface's centroid pushed
@@ -464,23 +553,22 @@ std::vector<Pose> ColdStarts(const ObjectShape& s, const std::vector<Vector3d>& 
     Pose turned = p;  // the cloud's long extent may be the box's second side
     turned.R = R * Exp(Vector3d(0, 0, 0.5 * M_PI));
     starts.push_back(turned);
-    // Lying any way (pressed against a wall, tilted in the hand): the longest box side along
-    // the cloud's longest extent, the thinnest extent (the normal of the face most seen) along
-    // the box's thinnest or its middle side.
-    const Vector3d longest = axes.eigenvectors().col(2), thinnest = axes.eigenvectors().col(0);
+    // Lying any way (pressed against a wall, tilted in the hand, half hidden so that the
+    // cloud's extents say little): every assignment of the box's sides to the cloud's
+    // principal axes (six rotations up to the box's symmetries).
+    const Matrix3d E = axes.eigenvectors();
     int order[3] = {0, 1, 2};  // box axes by size, smallest first
     std::sort(order, order + 3, [&](int a, int b) { return s.size[a] < s.size[b]; });
-    for (const int normal_axis : {order[0], order[1]}) {
-      Matrix3d Rp = Matrix3d::Zero();
-      Rp.col(order[2]) = longest;
-      Rp.col(normal_axis) = thinnest;
-      const int third = 3 - order[2] - normal_axis;
-      Rp.col(third) = Rp.col((third + 1) % 3).cross(Rp.col((third + 2) % 3));
+    int cloud_axis[3] = {0, 1, 2};  // cloud_axis[i]: the principal axis box side order[i] lies on
+    do {
+      Matrix3d Rp;
+      for (int i = 0; i < 3; ++i) Rp.col(order[i]) = E.col(cloud_axis[i]);
+      if (Rp.determinant() < 0) Rp.col(order[0]) = -Rp.col(order[0]);
       Pose q;
       q.R = Rp;
       q.centre = p.centre;
       starts.push_back(q);
-    }
+    } while (std::next_permutation(cloud_axis, cloud_axis + 3));
   }
   return starts;
 }
@@ -511,6 +599,36 @@ std::vector<Vector3d> SurfaceSamples(const ObjectShape& s) {
             p[(axis + 2) % 3] = half[(axis + 2) % 3] * (-1 + 2.0 * j / 5);
             out.push_back(p);
           }
+        }
+      }
+    }
+  }
+  return out;
+}
+
+// The primitive's outline in the object frame: a box's corners and points along its edges, a
+// cylinder's two rims. Any view's silhouette is the convex hull of their projections.
+std::vector<Vector3d> OutlineSamples(const ObjectShape& s) {
+  std::vector<Vector3d> out;
+  if (s.kind == ObjectShape::Kind::kCylinder) {
+    const double R = s.size[0], h = 0.5 * s.size[1];
+    for (int a = 0; a < 24; ++a) {
+      const double angle = 2 * M_PI * a / 24;
+      for (double z : {-h, h}) out.emplace_back(R * std::cos(angle), R * std::sin(angle), z);
+    }
+    return out;
+  }
+  const Vector3d half = 0.5 * s.size;
+  for (int axis = 0; axis < 3; ++axis) {  // the 12 edges, 5 points each (corners shared)
+    for (double a : {-1.0, 1.0}) {
+      for (double b : {-1.0, 1.0}) {
+        for (int i = 0; i <= 4; ++i) {
+          if (axis > 0 && (i == 0 || i == 4)) continue;  // corners once
+          Vector3d p;
+          p[axis] = half[axis] * (-1 + 2.0 * i / 4);
+          p[(axis + 1) % 3] = a * half[(axis + 1) % 3];
+          p[(axis + 2) % 3] = b * half[(axis + 2) % 3];
+          out.push_back(p);
         }
       }
     }
@@ -549,6 +667,56 @@ double SilhouetteContradiction(const std::vector<Vector3d>& samples, const Pose&
     if (fb / d > q.z() + 0.03) ++contradicted;
   }
   return inside ? double(contradicted) / inside : 0.0;
+}
+
+// The outline terms of one frame: `raw_mask` is the object's mask as read, `hand` the hand's
+// (or empty), `points` the object's cloud (world), `extent` the object's largest size.
+Outline MakeOutline(const std::vector<Vector3d>& samples, const View& view, const cv::Mat& raw_mask,
+                    const cv::Mat& hand, const std::vector<Vector3d>& points, double extent,
+                    const StereoCalibration& cal) {
+  Outline outline;
+  outline.samples = &samples;
+  outline.X_CW = view.X_CW;
+  outline.cal = &cal;
+  std::vector<double> ranges;
+  for (const Vector3d& p : points) ranges.push_back((view.X_CW * p).z());
+  // The depth region grown by the object's size in pixels: a fit may reach under the hand
+  // beyond it (no depth there: the masks alone say what may be covered).
+  const int grow = static_cast<int>(std::ceil(extent * cal.fx / std::max(0.1, Median(ranges))));
+  outline.roi = cv::Rect(view.roi.x - grow, view.roi.y - grow, view.roi.width + 2 * grow,
+                         view.roi.height + 2 * grow) &
+                cv::Rect(0, 0, cal.width, cal.height);
+  // Allowed: the object's and the hand's masks, pixels without depth, and whatever is nearer
+  // than the object's nearest points (occluders).
+  const double occluder = Percentile(ranges, 0.05) - 0.03;
+  const double fb = cal.fx * cal.baseline;
+  cv::Mat allowed = raw_mask(outline.roi).clone();
+  if (!hand.empty()) allowed |= hand(outline.roi);
+  const cv::Point offset = view.roi.tl() - outline.roi.tl();
+  for (int v = 0; v < view.roi.height; ++v) {
+    const float* d = view.disparity.ptr<float>(v);
+    std::uint8_t* a = allowed.ptr<std::uint8_t>(v + offset.y) + offset.x;
+    for (int u = 0; u < view.roi.width; ++u) {
+      if (!DisparityMap::Valid(d[u]) || fb / d[u] < occluder) a[u] = 255;
+    }
+  }
+  const cv::Mat outside = allowed == 0;
+  cv::distanceTransform(outside, outline.to_allowed, cv::DIST_L2, 3);
+  // The boundary of what is seen of the object (its mask without the hand's pixels).
+  cv::Mat visible = raw_mask(view.roi).clone();
+  if (!hand.empty()) visible.setTo(0, hand(view.roi));
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(visible, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, view.roi.tl());
+  std::size_t total = 0;
+  for (const auto& c : contours) total += c.size();
+  const std::size_t stride = std::max<std::size_t>(1, total / kOutlineBoundaryPoints);
+  std::size_t i = 0;
+  for (const auto& c : contours) {
+    for (const cv::Point& b : c) {
+      if (i++ % stride == 0) outline.boundary.emplace_back(float(b.x), float(b.y));
+    }
+  }
+  return outline;
 }
 
 // Pixels the object's outline can cover, unoccluded, seen from `camera` at its distance.
@@ -746,6 +914,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   };
   bool any_mask = false;
   const std::vector<Vector3d> samples = SurfaceSamples(o.shape);
+  const std::vector<Vector3d> outline_samples = OutlineSamples(o.shape);
   for (std::size_t k = 0; k < demo.frames.size(); ++k) {
     const int frame = demo.frames[k];
     const CameraPose& pose = demo.poses[k];
@@ -811,6 +980,9 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
         // warm start can sit in a close-fitting wrong minimum: a ring shifted by its wall, or
         // a fit gone wrong in the frame before). Of the fits whose silhouette the surroundings
         // allow, the lowest robust cost wins.
+        const Outline outline =
+            MakeOutline(outline_samples, view, raw_mask, hand, points, extent, cal);
+        fit.SetOutline(&outline);
         std::vector<FitResult> fits;
         if (recent) fits.push_back(fit.Run(*last));
         for (const Pose& cold : ColdStarts(o.shape, fit_points, camera))
@@ -834,6 +1006,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
         const std::vector<Vector3d> inliers = fit.Inliers(best.pose);
         if (static_cast<int>(inliers.size()) >= o.min_points) {
           ShapeFit refit(o.shape, inliers);
+          refit.SetOutline(&outline);
           if (last && gap < 1.0) refit.SetRotationPrior(last->R, prior_turn);
           best = refit.Run(best.pose);
         }
@@ -841,9 +1014,12 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
         report.fit_rms = best.rms;
         const double seen =
             double(report.points) / ExpectedPixels(o.shape, best.pose.centre, camera, cal);
-        if (best.inlier_fraction < 0.5 || best.rms > o.max_fit_rms) {
+        // Inliers before the refit (the refit sees its inliers only): a pose the outline holds
+        // where the points do not lie on its surface is ambiguous.
+        const double inlier_fraction = std::min(best.inlier_fraction, fits[chosen].inlier_fraction);
+        if (inlier_fraction < kMinInlierFraction || best.rms > o.max_fit_rms) {
           report.why_not = core::Format("poor shape fit (rms %.1f mm, %.0f %% inliers)",
-                                        1e3 * best.rms, 100 * best.inlier_fraction);
+                                        1e3 * best.rms, 100 * inlier_fraction);
         } else if (contradicted > kMaxContradiction) {
           report.why_not = core::Format(
               "the fitted shape would hide background the camera sees (%.0f %% of its outline)",
@@ -910,6 +1086,18 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
       const Vector3d predicted =
           det > 1e-12 ? Vector3d((stt * sp - st * spt) / det) : Vector3d(sp / n);
       double score = (frames[k].position - predicted).norm() / kJump;
+      if (frames[k].orientation) {
+        // A box: the median turn to the neighbours' rotations (each up to the box's symmetries).
+        std::vector<double> turns;
+        const Matrix3d Rk = frames[k].orientation->toRotationMatrix();
+        for (std::size_t j = 0; j < frames.size(); ++j) {
+          if (j == k || !frames[j].measured || !frames[j].orientation ||
+              std::abs(frames[j].t - frames[k].t) > kWindow)
+            continue;
+          turns.push_back(SymmetricAngle(frames[j].orientation->toRotationMatrix(), Rk));
+        }
+        if (!turns.empty()) score = std::max(score, Median(turns) / kTurn);
+      }
       if (frames[k].axis && axis.norm() > 1e-9) {
         const double turn =
             std::acos(std::min(1.0, std::abs(axis.normalized().dot(*frames[k].axis))));
@@ -962,6 +1150,29 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
         smoothed[k].position = (stt * sp - st * spt) / det;
       }
       if (n >= 3 && axis.norm() > 1e-9) smoothed[k].axis = axis.normalized();
+      if (frames[k].orientation) {
+        // A box: the mean of the neighbours' rotations, each turned by the box symmetry that
+        // brings it nearest to this frame's (quaternions sign-aligned, averaged, normalised).
+        const Eigen::Quaterniond qk = *frames[k].orientation;
+        const Matrix3d Rk = qk.toRotationMatrix();
+        Eigen::Vector4d sum = Eigen::Vector4d::Zero();
+        int count = 0;
+        for (std::size_t j = 0; j < frames.size(); ++j) {
+          if (!frames[j].measured || !frames[j].orientation ||
+              std::abs(frames[j].t - frames[k].t) > o.smoothing_window)
+            continue;
+          const Matrix3d Rj = frames[j].orientation->toRotationMatrix();
+          Matrix3d nearest = Rj;
+          for (const Matrix3d& S : BoxSymmetries()) {
+            if (RotationAngle(Rj * S, Rk) < RotationAngle(nearest, Rk)) nearest = Rj * S;
+          }
+          Eigen::Quaterniond q(nearest);
+          if (q.coeffs().dot(qk.coeffs()) < 0) q.coeffs() = -q.coeffs();
+          sum += q.coeffs();
+          ++count;
+        }
+        if (count >= 3) smoothed[k].orientation = Eigen::Quaterniond(sum.normalized());
+      }
     }
     frames = std::move(smoothed);
   }
