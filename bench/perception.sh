@@ -32,7 +32,7 @@ for task in ${TASKS:-can_disposal tape_placement wiping pouring}; do
     fi
     frames=$(echo "$report" | sed -n 's/.*: \([0-9]*\) frames (\([0-9]*\) measured.* from \([0-9]*\),.*/\2 \3/p')
     errors=$(echo "$report" | sed -n 's/.*position RMSE \([0-9.]*\) mm (max \([0-9.]*\)), axis RMSE \([0-9.]*\) deg, orientation RMSE \([0-9.]*\) deg, \([0-9]*\) observability.*/\1 \3 \4 \5/p')
-    fps=$(echo "$report" | sed -n 's/.*: \([0-9.]*\) frames\/s (.*/\1/p')
+    fps=$(echo "$report" | sed -n 's/.*(\([0-9.]*\) without reading).*/\1/p')
     echo "$task seed $seed: measured/frames $frames, position/axis/orientation RMSE, mismatches: $errors, $fps frames/s"
     read -r measured total <<<"$frames"
     rows+=("$errors $(awk -v m="$measured" -v t="$total" 'BEGIN{printf "%.3f", m/t}') $fps")

@@ -29,6 +29,8 @@ constexpr double kInlierDistance = 0.01;  // [m] a point this close to the fitte
 constexpr double kPlateThickness = 0.02;  // [m] a board's thickness (its back is never seen)
 // [rad] scale of the previous frame's rotation prior, and its growth per second of gap
 constexpr double kPriorTurn = 0.15, kPriorTurnRate = 0.3;
+// Besides its best fit, a frame offers this many distinct alternatives to the track-level choice.
+constexpr std::size_t kAlternatives = 2;
 // A fit with fewer of the points on its surface is not measured.
 constexpr double kMinInlierFraction = 0.8;
 // A fit whose silhouette covers more than this fraction of background seen behind it is wrong.
@@ -329,7 +331,8 @@ struct Outline {
 struct FitResult {
   Pose pose;
   double cost = 0;
-  double rms = 0;  // [m] RMS distance of the inliers
+  double data_cost = 0;  // without the rotation prior's share (points and outline only)
+  double rms = 0;        // [m] RMS distance of the inliers
   double inlier_fraction = 0;
 };
 
@@ -419,6 +422,14 @@ class ShapeFit {
     FitResult result;
     result.pose = Apply(base, x);
     result.cost = cost;
+    result.data_cost = cost;
+    if (prior_) {
+      const long first = static_cast<long>(points_.size());
+      const long count = shape_.kind == ObjectShape::Kind::kCylinder ? 3 : 9;
+      for (long i = first; i < first + count; ++i)
+        result.data_cost -=
+            0.5 * kRobustScale * kRobustScale * std::log1p(std::pow(r[i] / kRobustScale, 2));
+    }
     int inliers = 0;
     double sum = 0;
     const long n_points = static_cast<long>(points_.size());
@@ -518,6 +529,94 @@ double SymmetricAngle(const Matrix3d& A, const Matrix3d& B) {
   double a = RotationAngle(A, B);
   for (const Matrix3d& S : BoxSymmetries()) a = std::min(a, RotationAngle(A * S, B));
   return a;
+}
+
+// How far the primitive turns from rotation A to B, as far as its shape shows: a cylinder's
+// axis (either sign), a box's rotation up to its half turns.
+double Turn(const ObjectShape& s, const Matrix3d& A, const Matrix3d& B) {
+  if (s.kind == ObjectShape::Kind::kCylinder)
+    return std::acos(std::min(1.0, std::abs(A.col(2).dot(B.col(2)))));
+  return SymmetricAngle(A, B);
+}
+
+// One frame's accepted fit, for the track-level choice.
+struct Candidate {
+  Pose pose;
+  double cost = 0;  // the fit's data cost (points and outline)
+};
+
+// The track-level choice among the frames' candidates: the path through at most one candidate
+// per frame that minimises the candidates' costs above their frame's best (in units of the
+// robust scale squared) plus, between consecutive chosen frames, the squared jump and turn
+// over what a hand does in the time between (kPathJump + kPathSpeed·Δt, kPathTurn +
+// kPathTurnRate·Δt), plus kPathSkip for every frame with candidates left out. A wrong fit
+// that several frames under a hand agree on costs two implausible jumps, unless no frame
+// around it offers anything better. Returns the chosen candidate per frame, or -1.
+constexpr double kPathJump = 0.01, kPathSpeed = 0.5;    // [m], [m/s]
+constexpr double kPathTurn = 0.1, kPathTurnRate = 2.0;  // [rad], [rad/s]
+constexpr double kPathSkip = 20;
+constexpr double kPathLookBack = 1.0;  // [s] the longest gap one step of the path spans
+std::vector<int> ConsistentPath(const ObjectShape& shape,
+                                const std::vector<std::vector<Candidate>>& candidates,
+                                const std::vector<double>& t) {
+  std::vector<std::size_t> with;  // frames that have candidates
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    if (!candidates[k].empty()) with.push_back(k);
+  }
+  const double unit = 0.5 * kRobustScale * kRobustScale;
+  auto Unary = [&](std::size_t k, std::size_t c) {
+    double lowest = candidates[k][c].cost;
+    for (const Candidate& other : candidates[k]) lowest = std::min(lowest, other.cost);
+    return (candidates[k][c].cost - lowest) / unit;
+  };
+  // total[m][c]: the cheapest path ending at candidate c of frame with[m]; from[m][c] its
+  // previous (m', c'), or (-1, -1) when it starts there.
+  std::vector<std::vector<double>> total(with.size());
+  std::vector<std::vector<std::pair<int, int>>> from(with.size());
+  for (std::size_t m = 0; m < with.size(); ++m) {
+    const std::size_t k = with[m];
+    total[m].assign(candidates[k].size(), 0);
+    from[m].assign(candidates[k].size(), {-1, -1});
+    for (std::size_t c = 0; c < candidates[k].size(); ++c) {
+      double best = kPathSkip * double(m);  // start here
+      for (std::size_t q = m; q-- > 0;) {
+        const std::size_t j = with[q];
+        const double dt = t[k] - t[j];
+        if (dt > kPathLookBack) break;
+        for (std::size_t b = 0; b < candidates[j].size(); ++b) {
+          const Pose& A = candidates[j][b].pose;
+          const Pose& B = candidates[k][c].pose;
+          const double jump = (B.centre - A.centre).norm() / (kPathJump + kPathSpeed * dt);
+          const double turn = Turn(shape, A.R, B.R) / (kPathTurn + kPathTurnRate * dt);
+          const double cost =
+              total[q][b] + jump * jump + turn * turn + kPathSkip * double(m - q - 1);
+          if (cost < best) {
+            best = cost;
+            from[m][c] = {static_cast<int>(q), static_cast<int>(b)};
+          }
+        }
+      }
+      total[m][c] = best + Unary(k, c);
+    }
+  }
+  std::vector<int> chosen(candidates.size(), -1);
+  if (with.empty()) return chosen;
+  double best = 1e300;
+  std::pair<int, int> at{-1, -1};
+  for (std::size_t m = 0; m < with.size(); ++m) {
+    for (std::size_t c = 0; c < total[m].size(); ++c) {
+      const double cost = total[m][c] + kPathSkip * double(with.size() - 1 - m);  // end here
+      if (cost < best) {
+        best = cost;
+        at = {static_cast<int>(m), static_cast<int>(c)};
+      }
+    }
+  }
+  while (at.first >= 0) {
+    chosen[with[static_cast<std::size_t>(at.first)]] = at.second;
+    at = from[static_cast<std::size_t>(at.first)][static_cast<std::size_t>(at.second)];
+  }
+  return chosen;
 }
 
 // Starting poses for a frame with no recent estimate: the visible surface's centroid pushed
@@ -669,33 +768,27 @@ double SilhouetteContradiction(const std::vector<Vector3d>& samples, const Pose&
   return inside ? double(contradicted) / inside : 0.0;
 }
 
-// The outline terms of one frame: `raw_mask` is the object's mask as read, `hand` the hand's
-// (or empty), `points` the object's cloud (world), `extent` the object's largest size.
+// The outline terms of one frame, over the region with depth: `raw_mask` is the object's mask as
+// read, `hand` the hand's (or empty), `points` the object's cloud (world).
 Outline MakeOutline(const std::vector<Vector3d>& samples, const View& view, const cv::Mat& raw_mask,
-                    const cv::Mat& hand, const std::vector<Vector3d>& points, double extent,
+                    const cv::Mat& hand, const std::vector<Vector3d>& points,
                     const StereoCalibration& cal) {
   Outline outline;
   outline.samples = &samples;
   outline.X_CW = view.X_CW;
   outline.cal = &cal;
-  std::vector<double> ranges;
-  for (const Vector3d& p : points) ranges.push_back((view.X_CW * p).z());
-  // The depth region grown by the object's size in pixels: a fit may reach under the hand
-  // beyond it (no depth there: the masks alone say what may be covered).
-  const int grow = static_cast<int>(std::ceil(extent * cal.fx / std::max(0.1, Median(ranges))));
-  outline.roi = cv::Rect(view.roi.x - grow, view.roi.y - grow, view.roi.width + 2 * grow,
-                         view.roi.height + 2 * grow) &
-                cv::Rect(0, 0, cal.width, cal.height);
+  outline.roi = view.roi;
   // Allowed: the object's and the hand's masks, pixels without depth, and whatever is nearer
   // than the object's nearest points (occluders).
+  std::vector<double> ranges;
+  for (const Vector3d& p : points) ranges.push_back((view.X_CW * p).z());
   const double occluder = Percentile(ranges, 0.05) - 0.03;
   const double fb = cal.fx * cal.baseline;
-  cv::Mat allowed = raw_mask(outline.roi).clone();
-  if (!hand.empty()) allowed |= hand(outline.roi);
-  const cv::Point offset = view.roi.tl() - outline.roi.tl();
+  cv::Mat allowed = raw_mask(view.roi).clone();
+  if (!hand.empty()) allowed |= hand(view.roi);
   for (int v = 0; v < view.roi.height; ++v) {
     const float* d = view.disparity.ptr<float>(v);
-    std::uint8_t* a = allowed.ptr<std::uint8_t>(v + offset.y) + offset.x;
+    std::uint8_t* a = allowed.ptr<std::uint8_t>(v);
     for (int u = 0; u < view.roi.width; ++u) {
       if (!DisparityMap::Valid(d[u]) || fb / d[u] < occluder) a[u] = 255;
     }
@@ -902,6 +995,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   std::vector<bool> in_contact;
   std::optional<Pose> last;
   double last_t = -1e9;
+  std::vector<std::vector<Candidate>> frame_candidates;  // per frame, the best first
   // The built-in stereo searches ±kSearchMargin px around the object's last disparity (a
   // quarter to half of the full range's work); the full range until the first fit.
   std::optional<double> last_disparity;
@@ -922,6 +1016,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
     report.frame = frame;
     report.t = pose.t;
     TrackFrame tf;
+    std::vector<Candidate> candidates;
     tf.t = pose.t;
     tf.measured = false;
     cv::Mat mask = ReadMask(demo.Mask(o.object_id, frame), cal);
@@ -956,7 +1051,12 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
       view.hand = &hand;
       view.X_CW = pose.X_WC.Inverse();
       const cv::Rect box = cv::boundingRect(mask);
-      const int grow_x = std::max(10, box.width / 2), grow_y = std::max(10, box.height / 2);
+      // Grown by the object's size in pixels too (at its last distance), so that any pose
+      // that covers the mask has its whole silhouette inside (the outline, step 4).
+      const int size_px =
+          last_disparity ? static_cast<int>(std::ceil(extent * *last_disparity / cal.baseline)) : 0;
+      const int grow_x = std::max({10, box.width / 2, size_px});
+      const int grow_y = std::max({10, box.height / 2, size_px});
       view.roi = cv::Rect(box.x - grow_x, box.y - grow_y, box.width + 2 * grow_x,
                           box.height + 2 * grow_y) &
                  cv::Rect(0, 0, cal.width, cal.height);
@@ -980,8 +1080,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
         // warm start can sit in a close-fitting wrong minimum: a ring shifted by its wall, or
         // a fit gone wrong in the frame before). Of the fits whose silhouette the surroundings
         // allow, the lowest robust cost wins.
-        const Outline outline =
-            MakeOutline(outline_samples, view, raw_mask, hand, points, extent, cal);
+        const Outline outline = MakeOutline(outline_samples, view, raw_mask, hand, points, cal);
         fit.SetOutline(&outline);
         std::vector<FitResult> fits;
         if (recent) fits.push_back(fit.Run(*last));
@@ -1001,57 +1100,101 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
             chosen = i;
           }
         }
-        FitResult best = fits[chosen];
-        // Refit to the inliers alone (boundary pixels of mixed depth pull even a robust fit).
-        const std::vector<Vector3d> inliers = fit.Inliers(best.pose);
-        if (static_cast<int>(inliers.size()) >= o.min_points) {
-          ShapeFit refit(o.shape, inliers);
-          refit.SetOutline(&outline);
-          if (last && gap < 1.0) refit.SetRotationPrior(last->R, prior_turn);
-          best = refit.Run(best.pose);
-        }
-        const double contradicted = SilhouetteContradiction(samples, best.pose, view, cal);
-        report.fit_rms = best.rms;
-        const double seen =
-            double(report.points) / ExpectedPixels(o.shape, best.pose.centre, camera, cal);
-        // Inliers before the refit (the refit sees its inliers only): a pose the outline holds
-        // where the points do not lie on its surface is ambiguous.
-        const double inlier_fraction = std::min(best.inlier_fraction, fits[chosen].inlier_fraction);
-        if (inlier_fraction < kMinInlierFraction || best.rms > o.max_fit_rms) {
-          report.why_not = core::Format("poor shape fit (rms %.1f mm, %.0f %% inliers)",
-                                        1e3 * best.rms, 100 * inlier_fraction);
-        } else if (contradicted > kMaxContradiction) {
-          report.why_not = core::Format(
-              "the fitted shape would hide background the camera sees (%.0f %% of its outline)",
-              100 * contradicted);
-        } else if (seen < o.min_visible_fraction) {
-          report.why_not =
-              core::Format("mostly hidden (%.0f %% of its outline has depth)", 100 * seen);
-        } else {
-          Pose p = best.pose;
-          if (o.shape.kind == ObjectShape::Kind::kCylinder) {
-            tf.rotation = RotationObserved::kAxis;
-            tf.axis = p.R.col(2);  // its sign is settled below, once outliers are out
-          } else {
-            Eigen::Quaterniond q(p.R);
-            tf.rotation = RotationObserved::kFull;
-            tf.orientation = q.normalized();
+        // Refit to the inliers alone (boundary pixels of mixed depth pull even a robust fit),
+        // then the checks; empty `why` when the fit is accepted.
+        auto Refine = [&](const FitResult& initial, std::string* why) {
+          FitResult refined = initial;
+          const std::vector<Vector3d> inliers = fit.Inliers(initial.pose);
+          if (static_cast<int>(inliers.size()) >= o.min_points) {
+            ShapeFit refit(o.shape, inliers);
+            refit.SetOutline(&outline);
+            if (last && gap < 1.0) refit.SetRotationPrior(last->R, prior_turn);
+            refined = refit.Run(initial.pose);
           }
-          tf.position = p.centre;
-          tf.measured = true;
+          const double contradicted = SilhouetteContradiction(samples, refined.pose, view, cal);
+          const double seen =
+              double(report.points) / ExpectedPixels(o.shape, refined.pose.centre, camera, cal);
+          // Inliers before the refit too (the refit sees its inliers only): a pose the outline
+          // holds where the points do not lie on its surface is ambiguous.
+          const double inlier_fraction = std::min(refined.inlier_fraction, initial.inlier_fraction);
+          if (inlier_fraction < kMinInlierFraction || refined.rms > o.max_fit_rms) {
+            *why = core::Format("poor shape fit (rms %.1f mm, %.0f %% inliers)", 1e3 * refined.rms,
+                                100 * inlier_fraction);
+          } else if (contradicted > kMaxContradiction) {
+            *why = core::Format(
+                "the fitted shape would hide background the camera sees (%.0f %% of its "
+                "outline)",
+                100 * contradicted);
+          } else if (seen < o.min_visible_fraction) {
+            *why = core::Format("mostly hidden (%.0f %% of its outline has depth)", 100 * seen);
+          }
+          return refined;
+        };
+        const FitResult best = Refine(fits[chosen], &report.why_not);
+        report.fit_rms = best.rms;
+        if (report.why_not.empty()) {
+          // The frame's candidates for the track-level choice below: the best fit and up to
+          // kAlternatives others that pass the same checks and differ from those kept.
+          candidates.push_back({best.pose, best.data_cost});
+          std::vector<std::size_t> order(fits.size());
+          std::iota(order.begin(), order.end(), std::size_t{0});
+          std::sort(order.begin(), order.end(),
+                    [&](std::size_t a, std::size_t b) { return fits[a].cost < fits[b].cost; });
+          auto distinct = [&](const Pose& p) {
+            for (const Candidate& c : candidates) {
+              if ((c.pose.centre - p.centre).norm() < 0.005 && Turn(o.shape, c.pose.R, p.R) < 0.1)
+                return false;
+            }
+            return true;
+          };
+          for (const std::size_t i : order) {
+            if (candidates.size() > kAlternatives) break;
+            if (i == chosen || contradiction[i] > kMaxContradiction) continue;
+            if (!distinct(fits[i].pose)) continue;
+            std::string why;
+            const FitResult alternative = Refine(fits[i], &why);
+            if (why.empty() && distinct(alternative.pose))
+              candidates.push_back({alternative.pose, alternative.data_cost});
+          }
+          const Pose& p = best.pose;
           const double Z = (pose.X_WC.Inverse() * p.centre).z();
           if (Z > 0) last_disparity = cal.fx * cal.baseline / Z;
-          report.measured = true;
           last = p;
           last_t = pose.t;
         }
       }
     }
+    frame_candidates.push_back(std::move(candidates));
     frames.push_back(tf);
     out.frames.push_back(report);
   }
   SAKI_THROW_UNLESS(
       any_mask, (demo.dir / "masks" / o.object_id).string() + ": no frame has a non-empty mask");
+  // --- the track-level choice among each frame's candidates (ConsistentPath)
+  {
+    std::vector<double> times;
+    for (const TrackFrame& f : frames) times.push_back(f.t);
+    const std::vector<int> chosen = ConsistentPath(o.shape, frame_candidates, times);
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      if (frame_candidates[k].empty()) continue;
+      if (chosen[k] < 0) {
+        out.frames[k].why_not = "off the track's most consistent path";
+        continue;
+      }
+      const Pose& p = frame_candidates[k][static_cast<std::size_t>(chosen[k])].pose;
+      TrackFrame& tf = frames[k];
+      if (o.shape.kind == ObjectShape::Kind::kCylinder) {
+        tf.rotation = RotationObserved::kAxis;
+        tf.axis = p.R.col(2);  // its sign is settled below, once outliers are out
+      } else {
+        tf.rotation = RotationObserved::kFull;
+        tf.orientation = Eigen::Quaterniond(p.R).normalized();
+      }
+      tf.position = p.centre;
+      tf.measured = true;
+      out.frames[k].measured = true;
+    }
+  }
   // --- frames that disagree with their neighbours (a wrong fit, usually under heavy
   // occlusion): the measured frames within ±kWindow predict each frame by a straight line
   // (least squares in time); the frame farthest from its prediction, if beyond kJump (or, with
@@ -1120,6 +1263,30 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
       frames[worst].measured = false;
       out.frames[worst].measured = false;
       out.frames[worst].why_not = "disagrees with the neighbouring frames";
+    }
+    // A short run of measured frames between gaps (no measured frame within kWindow on either
+    // side) has only itself to agree with: one spanning less than kMinRunSpan is dropped too
+    // (at 30 Hz up to 4 frames; at 10 Hz up to 2).
+    constexpr double kMinRunSpan = 0.12;  // [s]
+    for (std::size_t k = 0; k < frames.size();) {
+      if (!frames[k].measured) {
+        ++k;
+        continue;
+      }
+      std::size_t end = k;
+      for (std::size_t j = k + 1; j < frames.size(); ++j) {
+        if (frames[j].t - frames[end].t > kWindow) break;
+        if (frames[j].measured) end = j;
+      }
+      if (frames[end].t - frames[k].t < kMinRunSpan) {
+        for (std::size_t j = k; j <= end; ++j) {
+          if (!frames[j].measured) continue;
+          frames[j].measured = false;
+          out.frames[j].measured = false;
+          out.frames[j].why_not = "too few measured frames around it to check it against";
+        }
+      }
+      k = end + 1;
     }
   }
   // --- smoothing: each measured frame's cylinder axis becomes the mean of the sign-aligned axes
