@@ -3,18 +3,17 @@
 #   assets/demos/<task>.track.json    scripted demonstrations (saki demo-track, seed 1)
 #   assets/skills/<task>.skill.json   their prepared skills (saki prepare, heuristic proposer)
 #   docs/schemas/<format>.schema.json the published JSON Schemas (saki schema)
-# With RECOVERED=1 the can_disposal, tape_placement and pouring tracks are instead recovered from
-# recorded stereo demonstrations (saki record-demo, seed 1, 640x480 at 30 Hz, into
-# out/recordings/<task> or RECORDINGS=DIR; then saki recover) — the paper's loop from video to
-# skill; wiping stays scripted (the eraser's recovery is not accurate enough yet). The bundled
-# assets are not these yet: see docs/perception.md for why.
+# With RECOVERED=1 the tracks are instead recovered from recorded stereo demonstrations (saki
+# record-demo, seed 1, 640x480 at 30 Hz, into out/recordings/<task> or RECORDINGS=DIR; then saki
+# recover) — the paper's loop from video to skill. The bundled assets are not these yet: see
+# docs/perception.md for why.
 # Usage: [RECOVERED=1] scripts/regenerate-assets.sh [path/to/saki]   (default build/bin/saki)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SAKI=${1:-build/bin/saki}
 SEED=1
 RECORDINGS=${RECORDINGS:-out/recordings}
-declare -A OBJECT=([can_disposal]=can_0 [tape_placement]=tape_0 [pouring]=cup_0)
+declare -A OBJECT=([can_disposal]=can_0 [tape_placement]=tape_0 [wiping]=eraser_0 [pouring]=cup_0)
 for task in can_disposal tape_placement wiping pouring; do
   if [[ "${RECOVERED:-0}" == 1 && -n "${OBJECT[$task]:-}" ]]; then
     "$SAKI" record-demo --task "$task" --seed "$SEED" -o "$RECORDINGS/$task"

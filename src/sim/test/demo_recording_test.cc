@@ -167,8 +167,8 @@ TEST(DemoRecordingSlowTest, RecoveredCanTrackWithinOneCentimetreAndItsPhasesFoun
 
 // The eraser (a 15 x 5 x 4 cm box) pressed on the wall board, mostly under the hand while it
 // wipes: only its outline tells its sides apart (docs/perception.md, step 4). Seed 8 at 30 Hz;
-// over seeds 0-9 the median errors are 5.4 mm and 5.0 deg, the worst 22 mm (seed 0: the roll
-// between its 5 and 4 cm sides is read wrong while it lies on the table).
+// over seeds 0-9 the median errors are 5.2 mm and 4.7 deg, the worst 6.4 mm and 39 deg (seed 0:
+// the roll between its 5 and 4 cm sides is read wrong while it lies on the table).
 TEST(DemoRecordingSlowTest, RecoveredEraserTrackWithinOneCentimetreAndFiveDegrees) {
   const fs::path dir = TestDir("wiping");
   RecordDemo("wiping", 8, dir, RecordOptions{});
