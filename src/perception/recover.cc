@@ -1083,9 +1083,11 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
         // The outline for boxes only: a cylinder's curved surface pins its pose from the points
         // alone, and with the outline the cups' axes leaned 6-11 degrees after the pour (which
         // then no longer read as one); a box's flat faces do not (docs/perception.md, step 4).
-        const bool use_outline = o.shape.kind == ObjectShape::Kind::kBox;
-        const Outline outline = MakeOutline(outline_samples, view, raw_mask, hand, points, cal);
-        if (use_outline) fit.SetOutline(&outline);
+        std::optional<Outline> outline;
+        if (o.shape.kind == ObjectShape::Kind::kBox) {
+          outline = MakeOutline(outline_samples, view, raw_mask, hand, points, cal);
+          fit.SetOutline(&*outline);
+        }
         std::vector<FitResult> fits;
         if (recent) fits.push_back(fit.Run(*last));
         for (const Pose& cold : ColdStarts(o.shape, fit_points, camera))
@@ -1111,7 +1113,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
           const std::vector<Vector3d> inliers = fit.Inliers(initial.pose);
           if (static_cast<int>(inliers.size()) >= o.min_points) {
             ShapeFit refit(o.shape, inliers);
-            if (use_outline) refit.SetOutline(&outline);
+            if (outline) refit.SetOutline(&*outline);
             if (last && gap < 1.0) refit.SetRotationPrior(last->R, prior_turn);
             refined = refit.Run(initial.pose);
           }
