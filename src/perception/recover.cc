@@ -524,11 +524,19 @@ double RotationAngle(const Matrix3d& A, const Matrix3d& B) {
   return std::acos(c);
 }
 
+// Of the box rotations that look like A (A turned by one of the box's symmetries), the one
+// nearest to B.
+Matrix3d NearestSymmetric(const Matrix3d& A, const Matrix3d& B) {
+  Matrix3d nearest = A;
+  for (const Matrix3d& S : BoxSymmetries()) {
+    if (RotationAngle(A * S, B) < RotationAngle(nearest, B)) nearest = A * S;
+  }
+  return nearest;
+}
+
 // The angle between two box rotations, up to the box's symmetries.
 double SymmetricAngle(const Matrix3d& A, const Matrix3d& B) {
-  double a = RotationAngle(A, B);
-  for (const Matrix3d& S : BoxSymmetries()) a = std::min(a, RotationAngle(A * S, B));
-  return a;
+  return RotationAngle(NearestSymmetric(A, B), B);
 }
 
 // How far the primitive turns from rotation A to B, as far as its shape shows: a cylinder's
@@ -1334,12 +1342,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
           if (!frames[j].measured || !frames[j].orientation ||
               std::abs(frames[j].t - frames[k].t) > o.smoothing_window)
             continue;
-          const Matrix3d Rj = frames[j].orientation->toRotationMatrix();
-          Matrix3d nearest = Rj;
-          for (const Matrix3d& S : BoxSymmetries()) {
-            if (RotationAngle(Rj * S, Rk) < RotationAngle(nearest, Rk)) nearest = Rj * S;
-          }
-          Eigen::Quaterniond q(nearest);
+          Eigen::Quaterniond q(NearestSymmetric(frames[j].orientation->toRotationMatrix(), Rk));
           if (q.coeffs().dot(qk.coeffs()) < 0) q.coeffs() = -q.coeffs();
           sum += q.coeffs();
           ++count;
@@ -1390,9 +1393,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
           }
           first_full = false;
         } else {
-          for (const Matrix3d& S : BoxSymmetries()) {
-            if (RotationAngle(R * S, previous) < RotationAngle(nearest, previous)) nearest = R * S;
-          }
+          nearest = NearestSymmetric(R, previous);
         }
         Eigen::Quaterniond q(nearest);
         q.normalize();
@@ -1529,10 +1530,7 @@ TrackErrors CompareTracks(const ObjectTrack& recovered, const ObjectTrack& truth
     }
     if (f.orientation && g.orientation) {
       const Matrix3d A = f.orientation->toRotationMatrix(), B = g.orientation->toRotationMatrix();
-      double a = RotationAngle(A, B);
-      if (symmetric_box) {
-        for (const Matrix3d& S : BoxSymmetries()) a = std::min(a, RotationAngle(A * S, B));
-      }
+      const double a = symmetric_box ? SymmetricAngle(A, B) : RotationAngle(A, B);
       sum_rot += a * a;
       ++n_rot;
     }
