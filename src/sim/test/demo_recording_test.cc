@@ -95,6 +95,9 @@ perception::ObjectShape Shape(const std::string& cls) {
   if (cls == "tape") {
     s.size = Eigen::Vector3d(0.05, 0.05, 0);
     s.inner_radius = 0.035;
+  } else if (cls == "eraser") {
+    s.kind = perception::ObjectShape::Kind::kBox;
+    s.size = Eigen::Vector3d(0.15, 0.05, 0.04);  // assets/objects/eraser.object.json
   } else {
     s.size = Eigen::Vector3d(0.033, 0.122, 0);
   }
@@ -109,8 +112,15 @@ constexpr double kBoundaryTolerance = 0.2;
 // Records a demonstration at 640 × 480, recovers the object's track and checks it against the
 // ground truth (the accuracy bound) and, at 30 Hz, that preparation's heuristics find
 // its phases.
-void CheckRecovery(const std::string& task, std::uint64_t seed, const std::string& object,
-                   const std::string& entity, double rate, bool check_phases) {
+// A demonstration recorded at 640 × 480 and `rate` Hz, the object's recovered track and the
+// recording's ground truth.
+struct Recovered {
+  std::size_t frames = 0;  // in the recording
+  perception::Recovery recovery;
+  perception::ObjectTrack truth;
+};
+Recovered RecordAndRecover(const std::string& task, std::uint64_t seed, const std::string& object,
+                           double rate) {
   const fs::path dir = TestDir(task);
   RecordOptions o;
   o.rate = rate;
@@ -119,14 +129,21 @@ void CheckRecovery(const std::string& task, std::uint64_t seed, const std::strin
   perception::RecoverOptions options;
   options.object_id = object;
   options.shape = Shape(perception::ClassOfId(object));
-  const perception::Recovery r = perception::Recover(demo, options);
-  const perception::ObjectTrack truth = perception::LoadTrack(dir / "ground_truth.track.json");
+  return {demo.frames.size(), perception::Recover(demo, options),
+          perception::LoadTrack(dir / "ground_truth.track.json")};
+}
+
+void CheckRecovery(const std::string& task, std::uint64_t seed, const std::string& object,
+                   const std::string& entity, double rate, bool check_phases) {
+  const Recovered rec = RecordAndRecover(task, seed, object, rate);
+  const perception::Recovery& r = rec.recovery;
+  const perception::ObjectTrack& truth = rec.truth;
   const perception::TrackErrors e = perception::CompareTracks(r.track, truth);
   std::printf(
       "%s seed %llu: %d measured frames of %zu, position RMSE %.1f mm, axis RMSE %.2f deg\n",
-      task.c_str(), static_cast<unsigned long long>(seed), e.frames, demo.frames.size(),
+      task.c_str(), static_cast<unsigned long long>(seed), e.frames, rec.frames,
       1e3 * e.position_rmse, e.axis_rmse_deg);
-  EXPECT_GE(e.frames, static_cast<int>(0.4 * demo.frames.size()));
+  EXPECT_GE(e.frames, static_cast<int>(0.4 * rec.frames));
   EXPECT_LT(e.position_rmse, 0.01);
   EXPECT_LT(e.axis_rmse_deg, 5.0);
   EXPECT_EQ(e.observability_mismatches, 0);
@@ -170,22 +187,16 @@ TEST(DemoRecordingSlowTest, RecoveredCanTrackWithinOneCentimetreAndItsPhasesFoun
 // over seeds 0-9 the median errors are 5.2 mm and 4.7 deg, the worst 6.4 mm and 39 deg (seed 0:
 // the roll between its 5 and 4 cm sides is read wrong while it lies on the table).
 TEST(DemoRecordingSlowTest, RecoveredEraserTrackWithinOneCentimetreAndFiveDegrees) {
-  const fs::path dir = TestDir("wiping");
-  RecordDemo("wiping", 8, dir, RecordOptions{});
-  const perception::Demonstration demo = perception::OpenDemonstration(dir);
-  perception::RecoverOptions options;
-  options.object_id = "eraser_0";
-  options.shape.kind = perception::ObjectShape::Kind::kBox;
-  options.shape.size = Eigen::Vector3d(0.15, 0.05, 0.04);  // assets/objects/eraser.object.json
-  const perception::Recovery r = perception::Recover(demo, options);
-  const perception::ObjectTrack truth = perception::LoadTrack(dir / "ground_truth.track.json");
+  const Recovered rec = RecordAndRecover("wiping", 8, "eraser_0", 30);
+  const perception::Recovery& r = rec.recovery;
+  const perception::ObjectTrack& truth = rec.truth;
   const perception::TrackErrors e =
       perception::CompareTracks(r.track, truth, /*symmetric_box=*/true);
   std::printf(
       "wiping seed 8: %d measured frames of %zu, position RMSE %.1f mm, orientation RMSE "
       "%.2f deg\n",
-      e.frames, demo.frames.size(), 1e3 * e.position_rmse, e.orientation_rmse_deg);
-  EXPECT_GE(e.frames, static_cast<int>(0.4 * demo.frames.size()));
+      e.frames, rec.frames, 1e3 * e.position_rmse, e.orientation_rmse_deg);
+  EXPECT_GE(e.frames, static_cast<int>(0.4 * rec.frames));
   EXPECT_LT(e.position_rmse, 0.01);
   EXPECT_LT(e.orientation_rmse_deg, 5.0);
   EXPECT_EQ(e.observability_mismatches, 0);
