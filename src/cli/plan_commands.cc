@@ -214,11 +214,14 @@ void AddPlan(CLI::App& app) {
       if (!o->only.empty() && t.invocation != o->only) continue;
       wholebody::InvocationPlan p = wholebody::Solve(model, t, scene, z);
       const wholebody::Summary& s = p.summary;
+      // A slower pace than the demonstration's (SolveOptions::slower_time_scales) is reported.
+      char pace[48] = "";
+      if (s.time_scale != 1) std::snprintf(pace, sizeof pace, "at %.2gx the pace  ", s.time_scale);
       std::printf(
           "  %-20s %-13s %3d iterations  %6.1f ms  duration %6.2f s  position %.1e m  angle "
-          "%.1e rad  %s\n",
+          "%.1e rad  %s%s\n",
           t.invocation.c_str(), wholebody::StatusName(s.status), s.iterations, 1e3 * s.seconds,
-          p.plan.duration(), s.max_position_error, s.max_angle_error,
+          p.plan.duration(), s.max_position_error, s.max_angle_error, pace,
           s.status == wholebody::Status::kOk ? "" : s.message.c_str());
       file.invocations.push_back(wholebody::ToPlanned(model, p, t, clock));
       clock += p.plan.duration();

@@ -389,6 +389,11 @@ InvocationPlan Solve(const robot::Model& model, const grounding::InvocationTarge
                         " finite entries");
   SAKI_THROW_UNLESS(!options.yaw_offsets.empty(),
                     "whole-body solve: SolveOptions::yaw_offsets is empty");
+  for (const double slower : options.slower_time_scales) {
+    SAKI_THROW_UNLESS(std::isfinite(slower) && slower > 0,
+                      "whole-body solve: SolveOptions::slower_time_scales holds " +
+                          std::to_string(slower) + " (must be positive)");
+  }
   // Heading toward the object, unless the robot is already next to it.
   const Eigen::Vector2d to_object = targets.anchors.a.head<2>() - z_start.head<2>();
   const double toward =
@@ -417,6 +422,7 @@ InvocationPlan Solve(const robot::Model& model, const grounding::InvocationTarge
       Judge(candidate.problem, report, options, &candidate.summary);
       t_measure += Seconds(t0);
       candidate.summary.base_yaw = toward + offset;
+      candidate.summary.time_scale = build.time_scale;
       ++tried;
       if (!have || Better(candidate.summary, best.summary)) {
         best = std::move(candidate);
@@ -424,14 +430,24 @@ InvocationPlan Solve(const robot::Model& model, const grounding::InvocationTarge
       }
     }
   };
-  try_offsets(options.yaw_offsets, options.build);
-  if (best.summary.status != Status::kOk) try_offsets(options.fallback_yaw_offsets, options.build);
-  // The guides pull the free approach onto the approach line; at the edge of reach that can
-  // leave the solve in a worse local minimum than without them.
-  if (best.summary.status != Status::kOk && Guided(options.build)) {
-    const BuildOptions unguided = Unguided(options.build);
-    try_offsets(options.yaw_offsets, unguided);
-    if (best.summary.status != Status::kOk) try_offsets(options.fallback_yaw_offsets, unguided);
+  // Every heading, guided then unguided, at one pace (BuildOptions::time_scale).
+  auto try_pace = [&](const BuildOptions& build) {
+    try_offsets(options.yaw_offsets, build);
+    if (best.summary.status != Status::kOk) try_offsets(options.fallback_yaw_offsets, build);
+    // The guides pull the free approach onto the approach line; at the edge of reach that can
+    // leave the solve in a worse local minimum than without them.
+    if (best.summary.status != Status::kOk && Guided(build)) {
+      const BuildOptions unguided = Unguided(build);
+      try_offsets(options.yaw_offsets, unguided);
+      if (best.summary.status != Status::kOk) try_offsets(options.fallback_yaw_offsets, unguided);
+    }
+  };
+  try_pace(options.build);
+  for (const double slower : options.slower_time_scales) {
+    if (best.summary.status == Status::kOk) break;
+    BuildOptions build = options.build;
+    build.time_scale *= slower;
+    try_pace(build);
   }
   best.summary.candidates_tried = tried;
   const auto t_retime = std::chrono::steady_clock::now();
@@ -492,6 +508,7 @@ InvocationPlan Replan(const robot::Model& model, const InvocationPlan& source,
   out.summary.measure_seconds = Seconds(t0);
   t0 = std::chrono::steady_clock::now();
   out.summary.base_yaw = source.summary.base_yaw;
+  out.summary.time_scale = source.summary.time_scale;
   out.summary.candidates_tried = 1;
 
   // Timing: the source plan up to the boundary's plan sample, then the rest retimed from its state.

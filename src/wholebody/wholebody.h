@@ -53,7 +53,10 @@ struct Summary {
   /// guide_samples); false: the unguided fallback, tried when no guided candidate was feasible.
   bool guided = false;
   double base_yaw = 0;  ///< the initial heading of the kept candidate
-  double seconds = 0;   ///< solve (all candidates) and retiming
+  /// Robot seconds per demonstration second over the kept candidate's transport
+  /// (BuildOptions::time_scale, or one of SolveOptions::slower_time_scales)
+  double time_scale = 1;
+  double seconds = 0;  ///< solve (all candidates) and retiming
   /// Where the time went, over all candidates: building the problems, seeding, the banded
   /// solves, error measurement and retiming [s].
   double build_seconds = 0, seed_seconds = 0, solve_seconds = 0, measure_seconds = 0,
@@ -69,6 +72,16 @@ struct SolveOptions {
   /// Tried only when none of `yaw_offsets` gave a feasible plan (standing sideways to a table
   /// edge, say).
   std::vector<double> fallback_yaw_offsets = {-1.2, 1.2, -1.8, 1.8};
+  /// Tried in turn, as multiples of `build.time_scale`, only when no candidate at the
+  /// demonstration's pace was feasible: a person's hand carries an object faster than the base
+  /// can follow, and where the base must drive while it carries (along a table, to a container
+  /// the arm cannot reach from where it grasped), the path's nominal times then ask the base for
+  /// more than its speed (Term::kBaseVelocityLimit) and the solve trades reach for it. The plan
+  /// is retimed under the real limits either way; this only gives the path room. Measured
+  /// 2026-12-19: the bundled local tape placement with the skill recovered from video (the base
+  /// drives 0.6 m along the table during a 0.7 s transfer) is unreachable at 1 (5 mm short, or
+  /// 1 cm into the table) and feasible at 1.3, 1.5 and 2.
+  std::vector<double> slower_time_scales = {2.0};
   double position_tolerance = 0.005;     ///< [m] beyond this a target is unreachable
   double angle_tolerance = 0.05;         ///< [rad]
   double penetration_tolerance = 0.005;  ///< [m] deeper robot–scene overlap is a collision

@@ -46,11 +46,11 @@ void Print(const InvocationPlan& p) {
   const Summary& s = p.summary;
   std::printf(
       "  %-14s %s  it %3d  cost %.4g  pos %.2e m @%d  ang %.2e rad @%d  pen %.3f  yaw %.2f  "
-      "%.2f ms  duration %.2f s (%s)%s %s\n",
+      "%.2f ms  duration %.2f s (%s)%s pace x%.2f %s\n",
       StatusName(s.status), s.message.c_str(), s.iterations, s.total_cost, s.max_position_error,
       s.max_position_sample, s.max_angle_error, s.max_angle_sample, s.max_penetration, s.base_yaw,
       1e3 * s.seconds, p.plan.duration(), s.solver_reason.c_str(), s.guided ? "" : " unguided",
-      s.max_penetration_what.c_str());
+      s.time_scale, s.max_penetration_what.c_str());
   for (int i = 0; i < kTermCount; ++i) {
     if (s.cost[i] > 0) std::printf("      %-20s %.4g\n", TermName(static_cast<Term>(i)), s.cost[i]);
   }
@@ -286,6 +286,31 @@ TEST(SolveTest, UnreachableTargetsNameTheSample) {
   EXPECT_GE(k, p.problem.first_transport + j - 2);
   EXPECT_LE(k, p.problem.first_transport + j + 2);
   EXPECT_GT(p.summary.max_position_error, 0.5);
+}
+
+// A transport whose nominal pace asks the base for more than its speed is solved at a slower
+// pace (SolveOptions::slower_time_scales), which the summary reports; a bad pace is an error.
+TEST(SolveTest, TooFastAPaceIsSolvedSlower) {
+  const robot::Model& model = testing::BundledRobot();
+  const Task task = Compile("s4");
+  const grounding::InvocationTargets& targets = task.targets.invocations.front();
+  SolveOptions options;
+  options.build.time_scale = 0.1;  // the demonstration ten times as fast
+  options.slower_time_scales.clear();
+  const InvocationPlan fast = Solve(model, targets, task.scene, model.HomeConfiguration(), options);
+  Print(fast);
+  EXPECT_NE(fast.summary.status, Status::kOk);
+  EXPECT_EQ(fast.summary.time_scale, 0.1);
+  options.slower_time_scales = {3.0, 10.0};
+  const InvocationPlan slower =
+      Solve(model, targets, task.scene, model.HomeConfiguration(), options);
+  Print(slower);
+  EXPECT_EQ(slower.summary.status, Status::kOk) << slower.summary.message;
+  EXPECT_GT(slower.summary.time_scale, 0.1 * (1 + 1e-12));
+  EXPECT_GT(slower.summary.candidates_tried, fast.summary.candidates_tried);
+  options.slower_time_scales = {2.0, -1.0};
+  EXPECT_THAT([&] { Solve(model, targets, task.scene, model.HomeConfiguration(), options); },
+              ::testing::ThrowsMessage<Error>(::testing::HasSubstr("slower_time_scales holds")));
 }
 
 // Retiming of a solved path: the plan starts at rest, stops for each gripper command and waits,
