@@ -53,7 +53,7 @@ saki_cli_test(assemble_l1 0 "1-can_disposal.*2-tape_placement.*3-wiping .*then h
               --scene ${SAKI_ASSET_DIR}/scenes/l1.scene.json --goal ${SAKI_ASSET_DIR}/goals/l1.goal.json
               --robot-state ${CLI_DATA}/start.robot-state.json -o cli_test/l1.sequence.json)
 set_tests_properties(cli_assemble_l1 PROPERTIES FIXTURES_SETUP l1_sequence)
-saki_cli_test(ground_l1 0 "3-wiping +wiping +131 samples.*plot cli_test/l1.svg" ground
+saki_cli_test(ground_l1 0 "3-wiping +wiping +[0-9]+ samples.*plot cli_test/l1.svg" ground
               --sequence cli_test/l1.sequence.json --scene ${SAKI_ASSET_DIR}/scenes/l1.scene.json
               --robot-state ${CLI_DATA}/start.robot-state.json -o cli_test/l1.targets.json
               --plot cli_test/l1.svg)

@@ -125,8 +125,10 @@ class Recording final : public robot::RobotBackend {
   robot::RobotBackend& inner_;
 };
 
-// The camera, except that from `at` on the bin is reported once 7 cm (+x) from the executive's
-// current estimate, precisely, and never again: a scripted shift of the bin estimate.
+// The camera, plus one scripted observation: at its first poll from `at` on, the bin reported
+// 7 cm (+x) from the executive's current estimate, precisely, whether or not the camera sees the
+// bin then (while the robot carries the can the arm mostly hides it); the camera's own bin
+// observations from then on are dropped, so the shift stands.
 class ShiftsTheBin final : public scene::ObservationSource {
  public:
   ShiftsTheBin(scene::ObservationSource& inner, const sim::World& world, double at)
@@ -134,20 +136,27 @@ class ShiftsTheBin final : public scene::ObservationSource {
   void Watch(const Executive* executive) { executive_ = executive; }
   std::vector<scene::Observation> Poll() override {
     std::vector<scene::Observation> out;
+    const bool after = world_.time() >= at_;
     for (scene::Observation& o : inner_.Poll()) {
-      if (o.class_name == "bin" && world_.time() >= at_) {
-        if (shifted_ || executive_ == nullptr || !executive_->estimator().scene().has("bin_1")) {
-          continue;
-        }
-        const scene::Entity& bin = executive_->estimator().scene().entity("bin_1");
-        before = bin.estimate.pose.translation();
-        o.pose = core::SE3(bin.estimate.pose.rotation(), before + Eigen::Vector3d(0.07, 0, 0));
-        o.covariance = scene::Matrix6d::Identity() * 1e-10;
-        o.covariance(5, 5) = scene::kUnobservedVariance;
-        shifted_ = true;
-        shift_time = o.time;
-      }
+      if (o.class_name == "bin" && after) continue;
       out.push_back(o);
+    }
+    if (after && !shifted_ && executive_ != nullptr &&
+        executive_->estimator().scene().has("bin_1")) {
+      const scene::Entity& bin = executive_->estimator().scene().entity("bin_1");
+      scene::Observation o;
+      o.time = world_.time();
+      o.source = "head_left";
+      o.class_name = "bin";
+      o.geometry = bin.geometry;
+      before = bin.estimate.pose.translation();
+      o.pose = core::SE3(bin.estimate.pose.rotation(), before + Eigen::Vector3d(0.07, 0, 0));
+      o.covariance = scene::Matrix6d::Identity() * 1e-10;
+      o.covariance(5, 5) = scene::kUnobservedVariance;
+      o.distance = 1.5;
+      out.push_back(o);
+      shifted_ = true;
+      shift_time = o.time;
     }
     return out;
   }
@@ -184,7 +193,7 @@ TEST(ExecutiveTest, AScriptedBinShiftRetargetsTheActivatedPlanAndKeepsTheCommitt
   quiet.lateral_a = quiet.lateral_b = quiet.depth_c = quiet.depth_e = quiet.depth_bias = 0;
   quiet.yaw_sigma = 1e-4;
   sim::SimulatedCamera real(world, layout, 5, quiet);
-  ShiftsTheBin camera(real, world, 12.0);  // during the transport (the grasp is at ~6 s)
+  ShiftsTheBin camera(real, world, 12.0);  // during the transport (the grasp is at ~8 s)
   RunResult r;
   {
     RunLog log(dir / "run.log.jsonl");
@@ -192,7 +201,7 @@ TEST(ExecutiveTest, AScriptedBinShiftRetargetsTheActivatedPlanAndKeepsTheCommitt
     camera.Watch(&executive);
     r = RunS4(executive);
   }
-  ASSERT_GT(camera.shift_time, 0) << "the bin was never seen after the shift time";
+  ASSERT_GT(camera.shift_time, 0) << "the run ended before the shift time";
   const std::vector<nlohmann::json> log = ReadLog(dir / "run.log.jsonl");
   // The revision the shift made, the replan that consumed it, and its activation.
   int shifted_revision = -1;

@@ -410,13 +410,21 @@ TEST(CompileTest, WipingStrokesStayInTheRegionOnTheBoardPlane) {
     }
   }
   EXPECT_GE(covered, 0.95 * cells) << covered << "/" << cells;
-  // Engagement approaches along the normal.
+  // Engagement approaches along the normal, from the demonstrated gap (3 cm at least) in front.
   const TargetSample* engage_start = nullptr;
   for (const TargetSample& s : t.samples) {
     if (std::abs(s.s - t.s_interaction_start) < 1e-12) engage_start = &s;
   }
   ASSERT_NE(engage_start, nullptr);
-  EXPECT_GT((S.Inverse() * engage_start->position).z(), 0.05);
+  auto felt_local = [&](const TargetSample& s) {
+    return Vector3d(S.Inverse() * (s.position + *s.orientation * felt.X_OC.translation()));
+  };
+  const Vector3d engage_local = felt_local(*engage_start);
+  EXPECT_GT(engage_local.z(), 0.03 - 1e-9);
+  for (const TargetSample& s : t.samples) {
+    if (s.s < t.s_interaction_start || s.s > s_c0) continue;
+    EXPECT_LT((felt_local(s).head<2>() - engage_local.head<2>()).norm(), 1e-9) << "s = " << s.s;
+  }
   EXPECT_EQ(t.terminal_gripper, skill::GripperIntent::kHold);
 }
 

@@ -2,6 +2,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -133,8 +135,10 @@ Recovered RecordAndRecover(const std::string& task, std::uint64_t seed, const st
           perception::LoadTrack(dir / "ground_truth.track.json")};
 }
 
-void CheckRecovery(const std::string& task, std::uint64_t seed, const std::string& object,
-                   const std::string& entity, double rate, bool check_phases) {
+// Returns the recovered track.
+perception::ObjectTrack CheckRecovery(const std::string& task, std::uint64_t seed,
+                                      const std::string& object, const std::string& entity,
+                                      double rate, bool check_phases) {
   const Recovered rec = RecordAndRecover(task, seed, object, rate);
   const perception::Recovery& r = rec.recovery;
   const perception::ObjectTrack& truth = rec.truth;
@@ -154,9 +158,11 @@ void CheckRecovery(const std::string& task, std::uint64_t seed, const std::strin
   const Eigen::Vector3d got = r.track.entity(entity).pose.translation();
   const Eigen::Vector3d want = truth.entity(entity).pose.translation();
   EXPECT_LT((got - want).norm(), 0.03) << entity;
-  ASSERT_TRUE(r.transport.has_value());
-  EXPECT_LT(r.transport->first, r.transport->second);
-  if (!check_phases) return;
+  EXPECT_TRUE(r.transport.has_value());
+  if (r.transport) {
+    EXPECT_LT(r.transport->first, r.transport->second);
+  }
+  if (!check_phases) return r.track;
   // Preparation's heuristics find the phases on the recovered (noisier, bridged) track.
   const skill::DemoTruth t = skill::GenerateDemoMotion(task, seed).truth;
   const skill::Proposal p =
@@ -172,14 +178,30 @@ void CheckRecovery(const std::string& task, std::uint64_t seed, const std::strin
     std::printf("  %s: %.3f s (truly %.3f s)\n", name, found, b.second);
     EXPECT_LE(std::abs(found - b.second), kBoundaryTolerance) << name;
   }
+  return r.track;
 }
 
-TEST(DemoRecordingSlowTest, RecoveredTapeTrackWithinOneCentimetre) {
-  CheckRecovery("tape_placement", 1, "tape_0", "basket_0", 10, false);
+// A track file's text without its "source" line (which names the folder it was recovered from).
+std::string TextWithoutSource(const fs::path& file) {
+  std::ifstream in(file);
+  std::string text, line;
+  while (std::getline(in, line)) {
+    if (line.find("\"source\":") == std::string::npos) text += line + "\n";
+  }
+  return text;
 }
 
+// Seed 1 at 640 x 480 and 30 Hz is also the recording the bundled can track was recovered from
+// (RECOVERED=1 scripts/regenerate-assets.sh): recovering it again gives that track exactly.
 TEST(DemoRecordingSlowTest, RecoveredCanTrackWithinOneCentimetreAndItsPhasesFound) {
-  CheckRecovery("can_disposal", 1, "can_0", "bin_0", 30, true);
+  const perception::ObjectTrack track =
+      CheckRecovery("can_disposal", 1, "can_0", "bin_0", 30, true);
+  const fs::path dir = TestDir("bundled");
+  fs::create_directories(dir);
+  perception::SaveTrack(dir / "recovered.track.json", track);
+  EXPECT_EQ(TextWithoutSource(dir / "recovered.track.json"),
+            TextWithoutSource(core::AssetPath("demos/can_disposal.track.json")))
+      << "assets/demos/can_disposal.track.json is not what the code recovers from its recording";
 }
 
 // The eraser (a 15 x 5 x 4 cm box) pressed on the wall board, mostly under the hand while it

@@ -248,8 +248,11 @@ TEST(ReplanTest, RealTimeIterationsImproveTickByTick) {
       Replan(model, rev.source, rev.revised.targets, rev.task.scene, boundary, one);
   const InvocationPlan second =
       Replan(model, first, rev.revised.targets, rev.task.scene, boundary, one);
+  // Run to convergence the path moves farther from the source's than two ticks do; whether the
+  // robot's motion at the boundary can be absorbed is judged in AMotionTheRevisedPathCannot...
   SolveOptions uncapped;
   uncapped.replan_iterations = 0;
+  uncapped.max_start_excursion = std::numeric_limits<double>::infinity();
   const InvocationPlan full =
       Replan(model, rev.source, rev.revised.targets, rev.task.scene, boundary, uncapped);
   std::printf("replan cost: one iteration %.6f, two ticks %.6f, converged %.6f (%d iterations)\n",
@@ -261,8 +264,13 @@ TEST(ReplanTest, RealTimeIterationsImproveTickByTick) {
   EXPECT_TRUE(full.summary.converged) << full.summary.solver_reason;
   EXPECT_GT(full.summary.iterations, 1);
   EXPECT_LE(full.summary.total_cost, first.summary.total_cost);
+  // One iteration may leave a 4-6 cm revision a few millimetres short (the executive then runs
+  // it to convergence); the next tick meets it.
+  EXPECT_THAT(first.summary.status, ::testing::AnyOf(Status::kOk, Status::kNotConverged))
+      << first.summary.message;
+  EXPECT_EQ(second.summary.status, Status::kOk) << second.summary.message;
+  EXPECT_EQ(full.summary.status, Status::kOk) << full.summary.message;
   for (const InvocationPlan* p : {&first, &second, &full}) {
-    EXPECT_EQ(p->summary.status, Status::kOk) << p->summary.message;
     for (int k = 0; k <= boundary; ++k) ASSERT_EQ(p->z[k], rev.source.z[k]) << "sample " << k;
   }
 }
