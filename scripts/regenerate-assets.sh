@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # Regenerates everything SAKI ships that a command makes, from fixed seeds:
-#   assets/demos/<task>.track.json    scripted demonstrations (saki demo-track, seed 1)
+#   assets/demos/<task>.track.json    object tracks recovered from recorded stereo demonstrations:
+#                                     saki record-demo --task TASK --seed 1 (640x480 at 30 Hz, into
+#                                     out/recordings/<task> or RECORDINGS=DIR), then saki recover
+#                                     (the paper's loop from video to skill)
 #   assets/skills/<task>.skill.json   their prepared skills (saki prepare, heuristic proposer)
 #   docs/schemas/<format>.schema.json the published JSON Schemas (saki schema)
-# With RECOVERED=1 the tracks are instead recovered from recorded stereo demonstrations (saki
-# record-demo, seed 1, 640x480 at 30 Hz, into out/recordings/<task> or RECORDINGS=DIR; then saki
-# recover) — the paper's loop from video to skill. The bundled assets are not these yet: see
-# docs/perception.md for why.
-# Usage: [RECOVERED=1] scripts/regenerate-assets.sh [path/to/saki]   (default build/bin/saki)
+# With SCRIPTED=1 the tracks come from the scripted generator instead (saki demo-track, seed 1:
+# the true motion with measurement noise, no perception), as the bundled tracks did until
+# 2026-12-18.
+# About 2 minutes on 2 cores (recording and recovery).
+# Usage: [SCRIPTED=1] scripts/regenerate-assets.sh [path/to/saki]   (default build/bin/saki)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SAKI=${1:-build/bin/saki}
@@ -15,12 +18,12 @@ SEED=1
 RECORDINGS=${RECORDINGS:-out/recordings}
 declare -A OBJECT=([can_disposal]=can_0 [tape_placement]=tape_0 [wiping]=eraser_0 [pouring]=cup_0)
 for task in can_disposal tape_placement wiping pouring; do
-  if [[ "${RECOVERED:-0}" == 1 && -n "${OBJECT[$task]:-}" ]]; then
+  if [[ "${SCRIPTED:-0}" == 1 ]]; then
+    "$SAKI" demo-track --task "$task" --seed "$SEED" -o "assets/demos/$task.track.json"
+  else
     "$SAKI" record-demo --task "$task" --seed "$SEED" -o "$RECORDINGS/$task"
     "$SAKI" recover "$RECORDINGS/$task" --object "${OBJECT[$task]}" \
       -o "assets/demos/$task.track.json" --truth "$RECORDINGS/$task/ground_truth.track.json"
-  else
-    "$SAKI" demo-track --task "$task" --seed "$SEED" -o "assets/demos/$task.track.json"
   fi
   "$SAKI" prepare --track "assets/demos/$task.track.json" --task "$task" \
     -o "assets/skills/$task.skill.json"

@@ -159,6 +159,7 @@ void AddRecover(CLI::App& app) {
   struct Options {
     std::string dir, object, out, plots, cls, objects, truth;
     std::vector<std::string> entities;
+    std::vector<std::string> solid_classes = perception::RecoverOptions{}.solid_classes;
     perception::StereoOptions stereo;
     bool built_in = false;
   };
@@ -171,6 +172,9 @@ void AddRecover(CLI::App& app) {
   cmd->add_option("--objects", o->objects, "Folder of object models (default: the bundled ones)");
   cmd->add_option("--entities", o->entities,
                   "Entity ids to register (default: every other masks/ folder)");
+  cmd->add_option("--solid-classes", o->solid_classes,
+                  "Entity classes the object cannot sink into (a table it lies on); none: \"\"")
+      ->capture_default_str();
   cmd->add_option("--truth", o->truth, "A ground-truth track to compare against (prints errors)");
   cmd->add_option("--num-disparities", o->stereo.num_disparities, "Stereo search range [px]")
       ->capture_default_str();
@@ -186,6 +190,10 @@ void AddRecover(CLI::App& app) {
     options.shape = ShapeOfClass(options.object_class, o->objects);
     options.stereo = o->stereo;
     options.entity_ids = o->entities;
+    options.solid_classes.clear();
+    for (const std::string& c : o->solid_classes) {
+      if (!c.empty()) options.solid_classes.push_back(c);
+    }
     options.use_imported_disparity = !o->built_in;
     const perception::Recovery r = perception::Recover(demo, options);
     perception::SaveTrack(o->out, r.track);

@@ -328,6 +328,24 @@ struct Outline {
   }
 };
 
+// A static entity the object cannot pass through (RecoverOptions::solid_classes: a table, the
+// board it is wiped on): its box, fitted before the object. A fit whose outline samples (box
+// corners and edges, cylinder rims) lie inside it beyond kSolidDeadZone pays kSolidWeight per
+// sample as a point residual of the depth. Lying on the table, the eraser's 5 and 4 cm sides
+// look alike to the points and the outline; rolled the wrong way its fit sinks ~1 cm into the
+// table.
+constexpr double kSolidDeadZone = 0.004;  // [m] the entity's fitted faces are a few mm off
+constexpr double kSolidWeight = 16;
+struct Solid {
+  core::SE3 X_EW;                    // world to the entity's box frame
+  Vector3d half = Vector3d::Zero();  // half extents
+  // How deep a world point lies inside the box (≤ 0: outside).
+  double Depth(const Vector3d& p_W) const {
+    const Vector3d q = X_EW * p_W;
+    return (half - q.cwiseAbs()).minCoeff();
+  }
+};
+
 struct FitResult {
   Pose pose;
   double cost = 0;
@@ -354,6 +372,13 @@ class ShapeFit {
 
   /// Silhouette residuals (see Outline); `outline` must outlive the fit.
   void SetOutline(const Outline* outline) { outline_ = outline; }
+
+  /// Residuals of `samples` (object frame) inside any of `solids` (see Solid); both must
+  /// outlive the fit.
+  void SetSolids(const std::vector<Solid>* solids, const std::vector<Vector3d>* samples) {
+    solids_ = solids;
+    solid_samples_ = samples;
+  }
 
   // The points within kInlierDistance of the primitive at `pose`.
   std::vector<Vector3d> Inliers(const Pose& pose) const {
@@ -463,7 +488,8 @@ class ShapeFit {
     const long n = static_cast<long>(points_.size());
     const bool cylinder = shape_.kind == ObjectShape::Kind::kCylinder;
     const long n_prior = prior_ ? (cylinder ? 3 : 9) : 0;
-    r->resize(n + n_prior + (outline_ ? outline_->size() : 0));
+    const long n_outline = outline_ ? outline_->size() : 0;
+    r->resize(n + n_prior + n_outline + SolidCount());
     const Matrix3d Rt = p.R.transpose();
     for (long i = 0; i < n; ++i) {
       (*r)[i] = SignedDistance(shape_, Rt * (points_[std::size_t(i)] - p.centre));
@@ -478,10 +504,25 @@ class ShapeFit {
       }
     }
     if (outline_) outline_->Residuals(p.R, p.centre, r, n + n_prior);
+    long at = n + n_prior + n_outline;
+    if (solids_ != nullptr) {
+      for (const Vector3d& sample : *solid_samples_) {
+        const Vector3d w = p.R * sample + p.centre;
+        for (const Solid& solid : *solids_) {
+          (*r)[at++] = std::max(0.0, solid.Depth(w) - kSolidDeadZone);
+        }
+      }
+    }
   }
-  // The outline's residuals (the last ones) weigh Outline::weight each, the rest 1.
+  long SolidCount() const {
+    return solids_ != nullptr ? static_cast<long>(solid_samples_->size() * solids_->size()) : 0;
+  }
+  // Residuals in order: points and the rotation prior (weight 1), the outline's
+  // (Outline::weight each), the solids' (kSolidWeight each).
   double Weight(long i, long size) const {
-    return outline_ && i >= size - outline_->size() ? outline_->weight : 1.0;
+    const long solid_begin = size - SolidCount();
+    if (i >= solid_begin) return kSolidWeight;
+    return outline_ && i >= solid_begin - outline_->size() ? outline_->weight : 1.0;
   }
   double RobustCost(const Eigen::VectorXd& r) const {
     double c = 0;
@@ -495,6 +536,8 @@ class ShapeFit {
   std::optional<Matrix3d> prior_;
   double prior_weight_ = 0;
   const Outline* outline_ = nullptr;
+  const std::vector<Solid>* solids_ = nullptr;
+  const std::vector<Vector3d>* solid_samples_ = nullptr;
 };
 
 Vector3d Centroid(const std::vector<Vector3d>& points) {
@@ -970,6 +1013,31 @@ TrackEntity FitEntity(const std::string& id, const std::vector<Vector3d>& all_po
   return e;
 }
 
+// The solid an entity is to the object. An upright box (a table) is solid from its top surface
+// down to the floor: its fitted box spans only what the camera saw (often the top alone), and
+// its top (the 98th percentile of its points' heights, which the entity keeps) lies a few mm
+// above the surface; here the top is the median height of the points within 2 cm below it. A
+// plate (a board) is its fitted box.
+Solid SolidOf(const TrackEntity& e, const std::vector<Vector3d>& points) {
+  const Matrix3d R = e.pose.rotation().matrix();
+  if (std::abs(R(2, 2)) < 0.99) return {e.pose.Inverse(), 0.5 * e.size};
+  const core::SE3 X_EW = e.pose.Inverse();
+  const double top = e.pose.translation().z() + 0.5 * e.size.z();
+  std::vector<double> heights;
+  for (const Vector3d& p : points) {
+    const Vector3d q = X_EW * p;
+    if (std::abs(q.x()) <= 0.5 * e.size.x() && std::abs(q.y()) <= 0.5 * e.size.y() &&
+        p.z() >= top - 0.02 && p.z() <= top) {
+      heights.push_back(p.z());
+    }
+  }
+  const double surface = heights.empty() ? top : Median(heights);
+  Vector3d centre = e.pose.translation();
+  centre.z() = 0.5 * surface;
+  return {core::SE3(e.pose.rotation(), centre).Inverse(),
+          Vector3d(0.5 * e.size.x(), 0.5 * e.size.y(), 0.5 * std::max(surface, 0.0))};
+}
+
 }  // namespace
 
 Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
@@ -998,6 +1066,46 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
                             ? std::hypot(2 * o.shape.size[0], o.shape.size[1])
                             : o.shape.size.norm();
 
+  // --- static entities, pooled over frames spread across the demonstration (first: the solid
+  // ones bound the object's fits)
+  std::vector<TrackEntity> entities;
+  std::vector<Solid> solids;
+  std::vector<std::string> entity_ids = o.entity_ids;
+  if (entity_ids.empty()) {
+    for (const std::string& id : demo.mask_ids) {
+      if (id != o.object_id) entity_ids.push_back(id);
+    }
+  }
+  for (const std::string& id : entity_ids) {
+    SAKI_THROW_UNLESS(
+        std::find(demo.mask_ids.begin(), demo.mask_ids.end(), id) != demo.mask_ids.end(),
+        (demo.dir / "masks" / id).string() + " is missing (entity " + id + ")");
+    std::vector<Vector3d> pooled;
+    Vector3d camera = Vector3d::Zero();
+    int used = 0;
+    const int n = static_cast<int>(demo.frames.size());
+    const int count = std::min(o.entity_frames, n);
+    for (int i = 0; i < count; ++i) {
+      const int k =
+          count == 1 ? 0 : static_cast<int>(std::lround(double(i) * (n - 1) / (count - 1)));
+      cv::Mat mask = ReadMask(demo.Mask(id, demo.frames[k]), cal);
+      if (mask.empty() || cv::countNonZero(mask) == 0) continue;
+      cv::erode(mask, mask, Disc(o.mask_erosion));
+      const CameraPose& pose = demo.poses[static_cast<std::size_t>(k)];
+      const std::vector<Vector3d> cloud =
+          Cloud(mask, demo.frames[k], pose.X_WC, cal, depth, &out.depth_seconds, /*stride=*/2);
+      pooled.insert(pooled.end(), cloud.begin(), cloud.end());
+      camera += pose.X_WC.translation();
+      ++used;
+    }
+    SAKI_THROW_UNLESS(used > 0, (demo.dir / "masks" / id).string() +
+                                    ": no non-empty mask in the frames sampled for the entity");
+    entities.push_back(FitEntity(id, pooled, camera / used));
+    if (std::find(o.solid_classes.begin(), o.solid_classes.end(), entities.back().class_name) !=
+        o.solid_classes.end()) {
+      solids.push_back(SolidOf(entities.back(), pooled));
+    }
+  }
   // --- the object, frame by frame
   std::vector<TrackFrame> frames;
   std::vector<bool> in_contact;
@@ -1096,6 +1204,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
           outline = MakeOutline(outline_samples, view, raw_mask, hand, points, cal);
           fit.SetOutline(&*outline);
         }
+        if (!solids.empty()) fit.SetSolids(&solids, &outline_samples);
         std::vector<FitResult> fits;
         if (recent) fits.push_back(fit.Run(*last));
         for (const Pose& cold : ColdStarts(o.shape, fit_points, camera))
@@ -1122,6 +1231,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
           if (static_cast<int>(inliers.size()) >= o.min_points) {
             ShapeFit refit(o.shape, inliers);
             if (outline) refit.SetOutline(&*outline);
+            if (!solids.empty()) refit.SetSolids(&solids, &outline_samples);
             if (last && gap < 1.0) refit.SetRotationPrior(last->R, prior_turn);
             refined = refit.Run(initial.pose);
           }
@@ -1436,10 +1546,23 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
                       frames.begin() + static_cast<long>(last_k));
 
   // --- the rigid-transport interval
-  const Vector3d rest = track.frames.front().position;
+  // Where it rests: the median of the measured positions over the first 0.2 s (one frame's fit
+  // wanders by a centimetre along an eraser lying half hidden). It is picked up at the first
+  // measured frame 1 cm from there while the hand touches it (when the folder has hand masks).
+  std::vector<double> xs, ys, zs;
+  for (std::size_t k = first; k < last_k && frames[k].t <= frames[first].t + 0.2; ++k) {
+    if (!frames[k].measured) continue;
+    xs.push_back(frames[k].position.x());
+    ys.push_back(frames[k].position.y());
+    zs.push_back(frames[k].position.z());
+  }
+  const Vector3d rest(Median(xs), Median(ys), Median(zs));
   std::optional<std::size_t> attach;
   for (std::size_t k = first; k < last_k && !attach; ++k) {
-    if (frames[k].measured && (frames[k].position - rest).norm() >= kMovedDistance) attach = k;
+    const bool touched = !demo.has_hand_masks || in_contact[k];
+    if (frames[k].measured && touched && (frames[k].position - rest).norm() >= kMovedDistance) {
+      attach = k;
+    }
   }
   if (attach) {
     std::size_t end = last_k - 1;
@@ -1457,39 +1580,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
     out.transport = std::pair{frames[*attach].t, frames[std::min(end, frames.size() - 1)].t};
   }
 
-  // --- static entities, pooled over frames spread across the demonstration
-  std::vector<std::string> entity_ids = o.entity_ids;
-  if (entity_ids.empty()) {
-    for (const std::string& id : demo.mask_ids) {
-      if (id != o.object_id) entity_ids.push_back(id);
-    }
-  }
-  for (const std::string& id : entity_ids) {
-    SAKI_THROW_UNLESS(
-        std::find(demo.mask_ids.begin(), demo.mask_ids.end(), id) != demo.mask_ids.end(),
-        (demo.dir / "masks" / id).string() + " is missing (entity " + id + ")");
-    std::vector<Vector3d> pooled;
-    Vector3d camera = Vector3d::Zero();
-    int used = 0;
-    const int n = static_cast<int>(demo.frames.size());
-    const int count = std::min(o.entity_frames, n);
-    for (int i = 0; i < count; ++i) {
-      const int k =
-          count == 1 ? 0 : static_cast<int>(std::lround(double(i) * (n - 1) / (count - 1)));
-      cv::Mat mask = ReadMask(demo.Mask(id, demo.frames[k]), cal);
-      if (mask.empty() || cv::countNonZero(mask) == 0) continue;
-      cv::erode(mask, mask, Disc(o.mask_erosion));
-      const CameraPose& pose = demo.poses[static_cast<std::size_t>(k)];
-      const std::vector<Vector3d> cloud =
-          Cloud(mask, demo.frames[k], pose.X_WC, cal, depth, &out.depth_seconds, /*stride=*/2);
-      pooled.insert(pooled.end(), cloud.begin(), cloud.end());
-      camera += pose.X_WC.translation();
-      ++used;
-    }
-    SAKI_THROW_UNLESS(used > 0, (demo.dir / "masks" / id).string() +
-                                    ": no non-empty mask in the frames sampled for the entity");
-    track.entities.push_back(FitEntity(id, pooled, camera / used));
-  }
+  track.entities = entities;
   out.read_seconds = depth.read_seconds();
   out.depth_seconds -= out.read_seconds;
   out.fit_seconds = Seconds(start) - out.depth_seconds - out.read_seconds;

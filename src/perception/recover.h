@@ -55,6 +55,10 @@ struct RecoverOptions {
   double smoothing_window = 0.1;
   bool smooth_positions = false;  ///< positions too (a local straight-line fit over the window)
   int entity_frames = 8;          ///< frames (spread over the demonstration) pooled per entity
+  /// Entities of these classes (ClassOfId of their mask folder's name) are solid: the object's
+  /// fits may not sink into them (a table it lies on, a board it is pressed against). Open
+  /// containers (bin, basket, tray) are not: the object goes inside.
+  std::vector<std::string> solid_classes = {"table"};
 };
 
 /// What happened in one frame.

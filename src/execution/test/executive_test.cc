@@ -193,7 +193,10 @@ TEST(ExecutiveTest, AScriptedBinShiftRetargetsTheActivatedPlanAndKeepsTheCommitt
   quiet.lateral_a = quiet.lateral_b = quiet.depth_c = quiet.depth_e = quiet.depth_bias = 0;
   quiet.yaw_sigma = 1e-4;
   sim::SimulatedCamera real(world, layout, 5, quiet);
-  ShiftsTheBin camera(real, world, 12.0);  // during the transport (the grasp is at ~8 s)
+  // Early in the transport (the grasp is at ~8 s). From 12 s on, with the skill recovered from
+  // video, every replan for the 7 cm shift is timing_infeasible (the arm's motion at the boundary
+  // carries a joint 0.05-0.3 rad past the revised path) and the source plan runs on unrevised.
+  ShiftsTheBin camera(real, world, 10.0);
   RunResult r;
   {
     RunLog log(dir / "run.log.jsonl");

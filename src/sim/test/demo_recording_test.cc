@@ -192,7 +192,7 @@ std::string TextWithoutSource(const fs::path& file) {
 }
 
 // Seed 1 at 640 x 480 and 30 Hz is also the recording the bundled can track was recovered from
-// (RECOVERED=1 scripts/regenerate-assets.sh): recovering it again gives that track exactly.
+// (scripts/regenerate-assets.sh): recovering it again gives that track exactly.
 TEST(DemoRecordingSlowTest, RecoveredCanTrackWithinOneCentimetreAndItsPhasesFound) {
   const perception::ObjectTrack track =
       CheckRecovery("can_disposal", 1, "can_0", "bin_0", 30, true);
@@ -204,18 +204,20 @@ TEST(DemoRecordingSlowTest, RecoveredCanTrackWithinOneCentimetreAndItsPhasesFoun
       << "assets/demos/can_disposal.track.json is not what the code recovers from its recording";
 }
 
-// The eraser (a 15 x 5 x 4 cm box) pressed on the wall board, mostly under the hand while it
-// wipes: only its outline tells its sides apart (docs/perception.md, step 4). Seed 8 at 30 Hz;
-// over seeds 0-9 the median errors are 5.2 mm and 4.7 deg, the worst 6.4 mm and 39 deg (seed 0:
-// the roll between its 5 and 4 cm sides is read wrong while it lies on the table).
+// The eraser (a 15 x 5 x 4 cm box): lying on the table, its 5 and 4 cm sides look alike to its
+// points and outline, but rolled the wrong way its fit sinks ~1 cm into the table, which is solid
+// (RecoverOptions::solid_classes); pressed on the wall board, mostly under the hand, only its
+// outline tells its sides apart (docs/perception.md, step 4). Seed 5 at 30 Hz: 26.6 deg before
+// the table was solid to the fits, 3.4 deg since; over seeds 0-9 the median errors are 4.9 mm
+// and 4.5 deg, the worst 6.8 mm and 28 deg (seed 4, on the board).
 TEST(DemoRecordingSlowTest, RecoveredEraserTrackWithinOneCentimetreAndFiveDegrees) {
-  const Recovered rec = RecordAndRecover("wiping", 8, "eraser_0", 30);
+  const Recovered rec = RecordAndRecover("wiping", 5, "eraser_0", 30);
   const perception::Recovery& r = rec.recovery;
   const perception::ObjectTrack& truth = rec.truth;
   const perception::TrackErrors e =
       perception::CompareTracks(r.track, truth, /*symmetric_box=*/true);
   std::printf(
-      "wiping seed 8: %d measured frames of %zu, position RMSE %.1f mm, orientation RMSE "
+      "wiping seed 5: %d measured frames of %zu, position RMSE %.1f mm, orientation RMSE "
       "%.2f deg\n",
       e.frames, rec.frames, 1e3 * e.position_rmse, e.orientation_rmse_deg);
   EXPECT_GE(e.frames, static_cast<int>(0.4 * rec.frames));

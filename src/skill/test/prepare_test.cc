@@ -94,10 +94,9 @@ TEST(BundledSkillsTest, AreAcceptedAndReproducibleFromTheirCommands) {
     const auto skill_file = core::AssetPath("skills/" + task + ".skill.json");
     const SkillAsset bundled = LoadAcceptedSkillAsset(skill_file);
     EXPECT_EQ(bundled.task, task);
-    // The track is recovered from a recorded stereo demonstration (`RECOVERED=1
-    // scripts/regenerate-assets.sh`: `saki record-demo --task TASK --seed 1`, then `saki
-    // recover`; that the can's is reproduced exactly is checked by the slow
-    // DemoRecordingSlowTest), the skill is `saki prepare` of it.
+    // The track is recovered from a recorded stereo demonstration (scripts/regenerate-assets.sh:
+    // `saki record-demo --task TASK --seed 1`, then `saki recover`; that the can's is reproduced
+    // exactly is checked by the slow DemoRecordingSlowTest), the skill is `saki prepare` of it.
     const perception::ObjectTrack track = perception::LoadTrack(track_file);
     EXPECT_THAT(track.source, ::testing::StartsWith("saki recover out/recordings/" + task + " "));
     const auto dir = test::TempDir("bundled");
