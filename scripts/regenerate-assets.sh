@@ -1,24 +1,31 @@
 #!/usr/bin/env bash
 # Regenerates everything SAKI ships that a command makes, from fixed seeds:
-#   assets/demos/<task>.track.json    object tracks recovered from recorded stereo demonstrations:
-#                                     saki record-demo --task TASK --seed 1 (640x480 at 30 Hz, into
-#                                     out/recordings/<task> or RECORDINGS=DIR), then saki recover
-#                                     (the paper's loop from video to skill)
+#   assets/demos/<task>.track.json    object tracks. For the tasks in FROM_VIDEO (default
+#                                     can_disposal, tape_placement, wiping): recovered from a
+#                                     recorded stereo demonstration (saki record-demo --task TASK
+#                                     --seed 1, 640x480 at 30 Hz, into out/recordings/<task> or
+#                                     RECORDINGS=DIR; then saki recover): the paper's loop from
+#                                     video to skill. The others (pouring): the scripted generator
+#                                     (saki demo-track --seed 1: the true motion with measurement
+#                                     noise, no perception). The pouring skill recovered from video
+#                                     succeeded in 30 of 60 closed-loop S5 trials against 41 of 60
+#                                     for the scripted one (2026-12-18, docs/perception.md);
+#                                     FROM_VIDEO="can_disposal tape_placement wiping pouring" adds
+#                                     it. SCRIPTED=1: every track from the generator.
 #   assets/skills/<task>.skill.json   their prepared skills (saki prepare, heuristic proposer)
 #   docs/schemas/<format>.schema.json the published JSON Schemas (saki schema)
-# With SCRIPTED=1 the tracks come from the scripted generator instead (saki demo-track, seed 1:
-# the true motion with measurement noise, no perception), as the bundled tracks did until
-# 2026-12-18.
 # About 2 minutes on 2 cores (recording and recovery).
-# Usage: [SCRIPTED=1] scripts/regenerate-assets.sh [path/to/saki]   (default build/bin/saki)
+# Usage: [SCRIPTED=1] [FROM_VIDEO="TASK ..."] scripts/regenerate-assets.sh [path/to/saki]
+#        (default build/bin/saki)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SAKI=${1:-build/bin/saki}
 SEED=1
 RECORDINGS=${RECORDINGS:-out/recordings}
+FROM_VIDEO=${FROM_VIDEO:-can_disposal tape_placement wiping}
 declare -A OBJECT=([can_disposal]=can_0 [tape_placement]=tape_0 [wiping]=eraser_0 [pouring]=cup_0)
 for task in can_disposal tape_placement wiping pouring; do
-  if [[ "${SCRIPTED:-0}" == 1 ]]; then
+  if [[ "${SCRIPTED:-0}" == 1 || " $FROM_VIDEO " != *" $task "* ]]; then
     "$SAKI" demo-track --task "$task" --seed "$SEED" -o "assets/demos/$task.track.json"
   else
     "$SAKI" record-demo --task "$task" --seed "$SEED" -o "$RECORDINGS/$task"

@@ -94,12 +94,18 @@ TEST(BundledSkillsTest, AreAcceptedAndReproducibleFromTheirCommands) {
     const auto skill_file = core::AssetPath("skills/" + task + ".skill.json");
     const SkillAsset bundled = LoadAcceptedSkillAsset(skill_file);
     EXPECT_EQ(bundled.task, task);
-    // The track is recovered from a recorded stereo demonstration (scripts/regenerate-assets.sh:
-    // `saki record-demo --task TASK --seed 1`, then `saki recover`; that the can's is reproduced
-    // exactly is checked by the slow DemoRecordingSlowTest), the skill is `saki prepare` of it.
+    // The track is either recovered from a recorded stereo demonstration (`saki record-demo
+    // --task TASK --seed 1`, then `saki recover`; that the can's is reproduced exactly is checked
+    // by the slow DemoRecordingSlowTest) or `saki demo-track --task TASK --seed 1` (pouring:
+    // scripts/regenerate-assets.sh says why), reproduced here; the skill is `saki prepare` of it.
     const perception::ObjectTrack track = perception::LoadTrack(track_file);
-    EXPECT_THAT(track.source, ::testing::StartsWith("saki recover out/recordings/" + task + " "));
     const auto dir = test::TempDir("bundled");
+    if (track.source.starts_with("saki demo-track")) {
+      perception::SaveTrack(dir / "t.track.json", GenerateDemo(task, 1).track);
+      EXPECT_EQ(test::ReadText(dir / "t.track.json"), test::ReadText(track_file)) << task;
+    } else {
+      EXPECT_THAT(track.source, ::testing::StartsWith("saki recover out/recordings/" + task + " "));
+    }
     SaveSkillAsset(dir / "s.skill.json",
                    Prepare(perception::LoadTrack(track_file), Options(task, "heuristic")).asset);
     EXPECT_EQ(test::ReadText(dir / "s.skill.json"), test::ReadText(skill_file)) << task;
