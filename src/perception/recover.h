@@ -56,8 +56,10 @@ struct RecoverOptions {
   bool smooth_positions = false;  ///< positions too (a local straight-line fit over the window)
   int entity_frames = 8;          ///< frames (spread over the demonstration) pooled per entity
   /// Entities of these classes (ClassOfId of their mask folder's name) are solid: the object's
-  /// fits may not sink into them (a table it lies on, a board it is pressed against). Open
-  /// containers (bin, basket, tray) are not: the object goes inside.
+  /// fits may not sink into them (a table it lies on; an upright box is solid from its top to
+  /// the floor, a plate is its fitted box). Open containers (bin, basket, tray) are not: the
+  /// object goes inside. "board" is not a default: measured on the wiping recordings it moved
+  /// one seed's eraser from 20 to 32 degrees (docs/perception.md, step 4).
   std::vector<std::string> solid_classes = {"table"};
 };
 
