@@ -78,10 +78,12 @@ struct SolveOptions {
   /// the arm cannot reach from where it grasped), the path's nominal times then ask the base for
   /// more than its speed (Term::kBaseVelocityLimit) and the solve trades reach for it. The plan
   /// is retimed under the real limits either way; this only gives the path room. Measured
-  /// 2026-12-19: the bundled local tape placement with the skill recovered from video (the base
+  /// 2026-12-18: the bundled local tape placement with the skill recovered from video (the base
   /// drives 0.6 m along the table during a 0.7 s transfer) is unreachable at 1 (5 mm short, or
-  /// 1 cm into the table) and feasible at 1.3, 1.5 and 2.
-  std::vector<double> slower_time_scales = {2.0};
+  /// 1 cm into the table) from 0.4 m behind the origin and feasible at 1.3, 1.5 and 2; from the
+  /// origin only 1.5 of 1, 1.5, 2, 3 and 4 was feasible (at the edge of reach the outcome is not
+  /// monotone in the pace), hence several.
+  std::vector<double> slower_time_scales = {1.5, 2.0, 3.0};
   double position_tolerance = 0.005;     ///< [m] beyond this a target is unreachable
   double angle_tolerance = 0.05;         ///< [rad]
   double penetration_tolerance = 0.005;  ///< [m] deeper robot–scene overlap is a collision
