@@ -328,8 +328,8 @@ struct Outline {
   }
 };
 
-// A static entity the object cannot pass through (RecoverOptions::solid_classes: a table, the
-// board it is wiped on): its box, fitted before the object. A fit whose outline samples (box
+// A static entity the object cannot pass through (RecoverOptions::solid_classes, by default a
+// table): its box (SolidOf), fitted before the object. A fit whose outline samples (box
 // corners and edges, cylinder rims) lie inside it beyond kSolidDeadZone pays kSolidWeight per
 // sample as a point residual of the depth. Lying on the table, the eraser's 5 and 4 cm sides
 // look alike to the points and the outline; rolled the wrong way its fit sinks ~1 cm into the
@@ -1580,7 +1580,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
     out.transport = std::pair{frames[*attach].t, frames[std::min(end, frames.size() - 1)].t};
   }
 
-  track.entities = entities;
+  track.entities = std::move(entities);
   out.read_seconds = depth.read_seconds();
   out.depth_seconds -= out.read_seconds;
   out.fit_seconds = Seconds(start) - out.depth_seconds - out.read_seconds;
