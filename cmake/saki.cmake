@@ -22,7 +22,13 @@ function(saki_add_module_test name)
   target_link_libraries(${name}_test PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name}_test PRIVATE SAKI_ASSET_DIR="${SAKI_ASSET_DIR}")
   add_test(NAME ${name}_unit COMMAND ${name}_test --gtest_filter=-*Slow*)
-  set_tests_properties(${name}_unit PROPERTIES LABELS unit)
   add_test(NAME ${name}_slow COMMAND ${name}_test --gtest_filter=*Slow*)
-  set_tests_properties(${name}_slow PROPERTIES LABELS slow)
+  # Each test's temporary files go to its own folder in the build tree (TMPDIR, which
+  # std::filesystem::temp_directory_path reads), so that two checkouts, or a unit and a slow run
+  # of one binary, testing at once do not write the same files.
+  set(tmp ${PROJECT_BINARY_DIR}/test-tmp)
+  set_tests_properties(${name}_unit PROPERTIES LABELS unit ENVIRONMENT TMPDIR=${tmp}/${name}_unit)
+  set_tests_properties(${name}_slow PROPERTIES LABELS slow ENVIRONMENT TMPDIR=${tmp}/${name}_slow)
+  add_custom_target(${name}_test_tmp ALL COMMAND ${CMAKE_COMMAND} -E make_directory
+                                                 ${tmp}/${name}_unit ${tmp}/${name}_slow)
 endfunction()
