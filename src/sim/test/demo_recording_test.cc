@@ -135,6 +135,16 @@ Recovered RecordAndRecover(const std::string& task, std::uint64_t seed, const st
           perception::LoadTrack(dir / "ground_truth.track.json")};
 }
 
+// The bounds on a recovered track: 40 % of the recording measured, position RMSE under
+// 1 cm, the observable rotation (`angle_deg`: a cylinder's axis, a box's orientation) under 5°,
+// observability flags as in the truth.
+void ExpectWithinBounds(const perception::TrackErrors& e, std::size_t frames, double angle_deg) {
+  EXPECT_GE(e.frames, static_cast<int>(0.4 * frames));
+  EXPECT_LT(e.position_rmse, 0.01);
+  EXPECT_LT(angle_deg, 5.0);
+  EXPECT_EQ(e.observability_mismatches, 0);
+}
+
 // Returns the recovered track.
 perception::ObjectTrack CheckRecovery(const std::string& task, std::uint64_t seed,
                                       const std::string& object, const std::string& entity,
@@ -147,10 +157,7 @@ perception::ObjectTrack CheckRecovery(const std::string& task, std::uint64_t see
       "%s seed %llu: %d measured frames of %zu, position RMSE %.1f mm, axis RMSE %.2f deg\n",
       task.c_str(), static_cast<unsigned long long>(seed), e.frames, rec.frames,
       1e3 * e.position_rmse, e.axis_rmse_deg);
-  EXPECT_GE(e.frames, static_cast<int>(0.4 * rec.frames));
-  EXPECT_LT(e.position_rmse, 0.01);
-  EXPECT_LT(e.axis_rmse_deg, 5.0);
-  EXPECT_EQ(e.observability_mismatches, 0);
+  ExpectWithinBounds(e, rec.frames, e.axis_rmse_deg);
   for (const perception::TrackFrame& f : r.track.frames) {
     EXPECT_EQ(f.measured, f.rotation == perception::RotationObserved::kAxis);
     EXPECT_FALSE(f.orientation.has_value());  // a cylinder's spin stays unspecified
@@ -220,10 +227,7 @@ TEST(DemoRecordingSlowTest, RecoveredEraserTrackWithinOneCentimetreAndFiveDegree
       "wiping seed 5: %d measured frames of %zu, position RMSE %.1f mm, orientation RMSE "
       "%.2f deg\n",
       e.frames, rec.frames, 1e3 * e.position_rmse, e.orientation_rmse_deg);
-  EXPECT_GE(e.frames, static_cast<int>(0.4 * rec.frames));
-  EXPECT_LT(e.position_rmse, 0.01);
-  EXPECT_LT(e.orientation_rmse_deg, 5.0);
-  EXPECT_EQ(e.observability_mismatches, 0);
+  ExpectWithinBounds(e, rec.frames, e.orientation_rmse_deg);
   for (const perception::TrackFrame& f : r.track.frames) {
     EXPECT_EQ(f.measured, f.rotation == perception::RotationObserved::kFull);
     EXPECT_EQ(f.measured, f.orientation.has_value());

@@ -106,8 +106,7 @@ TEST(BundledSkillsTest, AreAcceptedAndReproducibleFromTheirCommands) {
     } else {
       EXPECT_THAT(track.source, ::testing::StartsWith("saki recover out/recordings/" + task + " "));
     }
-    SaveSkillAsset(dir / "s.skill.json",
-                   Prepare(perception::LoadTrack(track_file), Options(task, "heuristic")).asset);
+    SaveSkillAsset(dir / "s.skill.json", Prepare(track, Options(task, "heuristic")).asset);
     EXPECT_EQ(test::ReadText(dir / "s.skill.json"), test::ReadText(skill_file)) << task;
   }
 }
