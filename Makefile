@@ -68,7 +68,11 @@ asan: deps
 	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_UNITY_BUILD=ON \
 	  -DSAKI_BUILD_BENCH=OFF >/dev/null
 	@cmake --build $(ASAN_DIR) -j $(JOBS)
-	cd $(ASAN_DIR) && ASAN_OPTIONS=detect_leaks=1 \
+	# intercept_tls_get_addr=0: GCC 12's sanitizer runtime misreads a dynamic TLS block (Mesa's, in
+	# the renderer) as a pre-2.25 glibc header when its address happens to sit at a page offset of 16,
+	# and LeakSanitizer's tracer then crashes at exit ("Tracer caught signal 11") with no report
+	# (seen in CI on cli_record_demo). Our own TLS is static; Mesa's leaks are suppressed anyway.
+	cd $(ASAN_DIR) && ASAN_OPTIONS=detect_leaks=1:intercept_tls_get_addr=0 \
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/lsan.supp ctest --output-on-failure -j $(JOBS) -L unit
 
 format:
