@@ -196,7 +196,9 @@ BandedSolver::BandedSolver(const Problem& problem)
   }
   H_.assign(evaluator_.num_blocks(), MatrixXd::Zero(n_, n_));
   L_ = H_;
+  H_trial_ = H_;
   g_.setZero(K_ * n_);
+  g_trial_.setZero(K_ * n_);
   step_.setZero(K_ * n_);
   x_new_.setZero(K_ * n_);
   Hp_.setZero(K_ * n_);
@@ -349,8 +351,17 @@ SolverReport BandedSolver::Solve(VectorXd* x_inout, const SolverOptions& options
       Multiply(step_, &Hp_);
       const double predicted = -(g_.dot(step_) + 0.5 * step_.dot(Hp_));
       std::array<double, kTermCount> new_terms;
-      const double new_cost = evaluator_.Evaluate(x_new_, &new_terms);
-      ++report.cost_evaluations;
+      // When another iteration will likely follow, the trial point's normal equations come with
+      // its cost (one pass instead of a cost pass and, once accepted, a second pass with the
+      // Jacobians: the kinematics dominate both). Not for the last iteration, nor when the model
+      // predicts a decrease below the stopping tolerance (the solve then ends with this step).
+      const bool with_normal_equations =
+          it + 1 < options.max_iterations &&
+          predicted >= options.function_tolerance * std::max(cost, 1e-300);
+      const double new_cost = with_normal_equations
+                                  ? evaluator_.Evaluate(x_new_, &new_terms, &H_trial_, &g_trial_)
+                                  : evaluator_.Evaluate(x_new_, &new_terms);
+      ++(with_normal_equations ? report.jacobian_evaluations : report.cost_evaluations);
       const double actual = cost - new_cost;
       const double rho = predicted > 0 ? actual / predicted : -1.0;
       if (rho > 1e-4 && actual > 0) {
@@ -365,11 +376,14 @@ SolverReport BandedSolver::Solve(VectorXd* x_inout, const SolverOptions& options
           std::fprintf(stderr, "  iteration %3d  cost %.6e  lambda %.2e  rho %.3f  |step| %.2e\n",
                        it, cost, lambda, rho, step_norm);
         }
+        if (with_normal_equations) {
+          H_.swap(H_trial_);
+          g_.swap(g_trial_);
+        }
         if (previous - cost < options.function_tolerance * std::max(previous, 1e-300)) {
           report.converged = true;
           report.reason = "relative cost decrease below tolerance";
-        } else if (it + 1 < options.max_iterations) {
-          // The normal equations at the new point, only when another iteration follows.
+        } else if (!with_normal_equations && it + 1 < options.max_iterations) {
           evaluator_.Evaluate(x, &per_term, &H_, &g_);
           ++report.jacobian_evaluations;
         }

@@ -52,8 +52,8 @@ struct SolverReport {
   int iterations = 0;
   double initial_cost = 0, final_cost = 0;
   std::array<double, kTermCount> cost{};  ///< final cost per term
-  int cost_evaluations = 0;               ///< cost only (trial steps)
-  int jacobian_evaluations = 0;           ///< cost and normal equations
+  int cost_evaluations = 0;               ///< cost only (trial steps of the last iteration)
+  int jacobian_evaluations = 0;           ///< cost and normal equations (the start, other trials)
   int factorizations = 0;                 ///< banded Cholesky factorizations
   double seconds = 0;
 };
@@ -87,9 +87,9 @@ class BandedSolver {
   Evaluator evaluator_;
   BandedCholesky cholesky_;
   int K_, n_, fixed_;
-  Eigen::VectorXd lower_, upper_;  // per variable, K·n
-  std::vector<Eigen::MatrixXd> H_, L_;
-  Eigen::VectorXd g_, step_, x_new_, Hp_, fixed_step_;
+  Eigen::VectorXd lower_, upper_;                 // per variable, K·n
+  std::vector<Eigen::MatrixXd> H_, L_, H_trial_;  // H_trial_, g_trial_: at the trial point
+  Eigen::VectorXd g_, g_trial_, step_, x_new_, Hp_, fixed_step_;
   std::vector<char> active_, held_;
 };
 
