@@ -1,8 +1,9 @@
 // Whole-body imitation speed: a cold solve of the bundled can-disposal targets (scene s4, one
-// arm, K = 102 with the bundled skill, every term on: goals, smoothness, base motion, posture, clearance to the scene and
-// to the robot itself, view, base-speed penalty; one approach candidate, and the default three);
-// warm replans with a committed prefix after an online correction (the executive's 100 Hz path);
-// both arms on one time base (K = 200, a seeded reachable set); retiming 200 waypoints × 17 DOF.
+// arm, K = 102 with the bundled skill, every term on: goals, smoothness, base motion, posture,
+// clearance to the scene and to the robot itself, view, base-speed penalty; one approach candidate,
+// and the default three); warm replans with a committed prefix after an online correction (the
+// executive's 100 Hz path); both arms on one time base (K = 200, a seeded reachable set); retiming
+// 200 waypoints × 17 DOF.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
