@@ -36,8 +36,8 @@ class BandedCholesky {
 
 struct SolverOptions {
   int max_iterations = 100;
-  /// Stop when an accepted step decreases the cost by less than this fraction (Ceres's
-  /// function_tolerance, with its default).
+  /// Stop when an accepted step decreases the cost by less than this fraction (what Ceres calls
+  /// function_tolerance; its default there is 1e-6, why 1e-3 here: docs/wholebody.md).
   double function_tolerance = 1e-3;
   double gradient_tolerance = 1e-10;  ///< stop when the projected gradient's max norm is below
   double step_tolerance = 1e-8;       ///< stop when the step's max norm is below this
