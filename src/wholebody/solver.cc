@@ -271,9 +271,13 @@ bool BandedSolver::ComputeStep(const VectorXd& x, double lambda, int* factorizat
     ++*factorizations;
     if (!cholesky_.Factor(&L_, first)) return false;
     // Right-hand side −(g + H d) on the free variables, d the held steps (damping does not act
-    // on held variables).
-    Multiply(fixed_step_, &Hp_);
-    for (int j = 0; j < N; ++j) step_[j] = held_[j] ? 0.0 : -(g_[j] + Hp_[j]);
+    // on held variables). In the first round every held step is zero.
+    if (round == 0) {
+      for (int j = 0; j < N; ++j) step_[j] = held_[j] ? 0.0 : -g_[j];
+    } else {
+      Multiply(fixed_step_, &Hp_);
+      for (int j = 0; j < N; ++j) step_[j] = held_[j] ? 0.0 : -(g_[j] + Hp_[j]);
+    }
     cholesky_.Solve(L_, &step_, fixed_);
     int first_hit = K_;
     for (int j = fixed_ * n_; j < N; ++j) {
