@@ -52,8 +52,12 @@ struct SolverReport {
   int iterations = 0;
   double initial_cost = 0, final_cost = 0;
   std::array<double, kTermCount> cost{};  ///< final cost per term
-  int cost_evaluations = 0;               ///< cost only (trial steps of the last iteration)
-  int jacobian_evaluations = 0;           ///< cost and normal equations (the start, other trials)
+  /// cost only: trial steps expected to end the solve (the last iteration's, or a predicted
+  /// decrease below the tolerance)
+  int cost_evaluations = 0;
+  /// cost and normal equations: the start, the other trial steps, and the point of an accepted
+  /// cost-only trial when the solve goes on after all
+  int jacobian_evaluations = 0;
   int factorizations = 0;                 ///< banded Cholesky factorizations
   double seconds = 0;
 };
