@@ -58,7 +58,7 @@ struct SolverReport {
   /// cost and normal equations: the start, the other trial steps, and the point of an accepted
   /// cost-only trial when the solve goes on after all
   int jacobian_evaluations = 0;
-  int factorizations = 0;                 ///< banded Cholesky factorizations
+  int factorizations = 0;  ///< banded Cholesky factorizations
   double seconds = 0;
 };
 
