@@ -64,6 +64,13 @@ std::vector<Figure> Figures(const std::map<std::string, Median>& medians) {
     figures.push_back({"wholebody_iterations", counter("BM_BandedCanDisposal", "iterations"), ""});
   }
   if (ceres > 0 && banded > 0) figures.push_back({"ceres_ratio", ceres / banded, "x"});
+  for (const char* size : {"102/10", "200/17"}) {
+    const std::string suffix = std::string(size) == "102/10" ? "_k102_n10_us" : "_k200_n17_us";
+    const double factor = time_ns(std::string("BM_BandedFactor/") + size);
+    const double solve = time_ns(std::string("BM_BandedSolve/") + size);
+    if (factor > 0) figures.push_back({"banded_factor" + suffix, factor / 1e3, "us"});
+    if (solve > 0) figures.push_back({"banded_solve" + suffix, solve / 1e3, "us"});
+  }
   if (time_ns("BM_Retime200x17") > 0)
     figures.push_back({"retime_ms", time_ns("BM_Retime200x17") / 1e6, "ms"});
   return figures;

@@ -23,7 +23,9 @@ class MedianCollector : public benchmark::ConsoleReporter {
       Median m;
       m.real_time_ns = run.GetAdjustedRealTime() * Multiplier(run.time_unit);
       for (const auto& [key, counter] : run.counters) m.counters[key] = counter.value;
-      medians_[run.run_name.function_name] = m;
+      // Keyed by the function name and, for benchmarks with arguments, "/" and the arguments.
+      const std::string& args = run.run_name.args;
+      medians_[run.run_name.function_name + (args.empty() ? "" : "/" + args)] = m;
     }
   }
   const std::map<std::string, saki::bench::Median>& medians() const { return medians_; }

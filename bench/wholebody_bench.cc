@@ -14,6 +14,7 @@
 #include "grounding/compile.h"
 #include "wholebody/reachable.h"
 #include "wholebody/retime.h"
+#include "wholebody/solver.h"
 #include "wholebody/wholebody.h"
 
 namespace {
@@ -140,6 +141,56 @@ void BM_WholebodyBimanual(benchmark::State& state) {
   state.counters["iterations"] = report.iterations;
 }
 BENCHMARK(BM_WholebodyBimanual)->Unit(benchmark::kMillisecond);
+
+// The banded Cholesky kernels on their own: K samples of n variables (one arm with the base,
+// K = 102, n = 10: the cold solve's size; both arms, K = 200, n = 17), a seeded diagonally
+// dominant banded system. Factor: one full factorization; solve: one forward and backward pass.
+std::vector<Eigen::MatrixXd> SeededBandedSystem(int K, int n) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<> u(-1.0, 1.0);
+  std::vector<Eigen::MatrixXd> blocks(3 * K, Eigen::MatrixXd::Zero(n, n));
+  for (int k = 0; k < K; ++k) {
+    for (int d = 0; d <= 2 && k + d < K; ++d) {
+      Eigen::MatrixXd& B = blocks[wholebody::Evaluator::BlockIndex(k + d, k)];
+      for (int j = 0; j < n; ++j) {
+        for (int i = d == 0 ? j : 0; i < n; ++i) B(i, j) = u(rng);
+      }
+    }
+    // Each row holds at most 5 n entries of magnitude ≤ 1: dominance makes it positive definite.
+    blocks[wholebody::Evaluator::BlockIndex(k, k)].diagonal().array() += 5.0 * n + 1.0;
+  }
+  return blocks;
+}
+
+void BM_BandedFactor(benchmark::State& state) {
+  const int K = static_cast<int>(state.range(0)), n = static_cast<int>(state.range(1));
+  const std::vector<Eigen::MatrixXd> H = SeededBandedSystem(K, n);
+  wholebody::BandedCholesky cholesky(K, n);
+  std::vector<Eigen::MatrixXd> L = H;
+  for (auto _ : state) {
+    state.PauseTiming();
+    for (std::size_t b = 0; b < H.size(); ++b) L[b] = H[b];
+    state.ResumeTiming();
+    if (!cholesky.Factor(&L)) state.SkipWithError("not positive definite");
+    benchmark::DoNotOptimize(L.front().data());
+  }
+}
+BENCHMARK(BM_BandedFactor)->Args({102, 10})->Args({200, 17})->Unit(benchmark::kMicrosecond);
+
+void BM_BandedSolve(benchmark::State& state) {
+  const int K = static_cast<int>(state.range(0)), n = static_cast<int>(state.range(1));
+  std::vector<Eigen::MatrixXd> L = SeededBandedSystem(K, n);
+  wholebody::BandedCholesky cholesky(K, n);
+  if (!cholesky.Factor(&L)) state.SkipWithError("not positive definite");
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(K * n, -1.0, 1.0);
+  Eigen::VectorXd x = b;
+  for (auto _ : state) {
+    x = b;
+    cholesky.Solve(L, &x);
+    benchmark::DoNotOptimize(x.data());
+  }
+}
+BENCHMARK(BM_BandedSolve)->Args({102, 10})->Args({200, 17})->Unit(benchmark::kMicrosecond);
 
 void BM_Retime200x17(benchmark::State& state) {
   std::mt19937 rng(3);

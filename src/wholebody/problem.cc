@@ -156,14 +156,52 @@ Evaluator::Evaluator(const Problem& problem) : problem_(problem) {
   for (int i = 0; i < problem_.n(); ++i) column_of_z_[problem_.dofs[i]] = i;
   z_ = problem_.z_init;
   const std::size_t S = problem_.spheres.size();
-  for (const Sphere& sphere : problem_.spheres) {
-    if (sphere_bodies_.empty() || sphere_bodies_.back() != sphere.body) {
-      sphere_bodies_.push_back(sphere.body);
+  const robot::Model& model = *problem_.model;
+  // A sphere body that no optimised arm joint moves is rigid in the base frame at each sample
+  // (its other joints keep their z_init values): its spheres' centres in the base frame are
+  // computed here once per sample, and an evaluation only carries them by the base pose. Checked
+  // against the forward kinematics with the base moved, in case a model's base chain is not the
+  // planar x, y, yaw that this assumes (then the body is posed by the kinematics).
+  auto base_pose = [](const Eigen::VectorXd& z) {
+    return core::SE3(core::SO3::FromMatrixUnchecked(
+                         Eigen::AngleAxisd(z[2], Vector3d::UnitZ()).toRotationMatrix()),
+                     Vector3d(z[0], z[1], 0.0));
+  };
+  auto rigid_in_base = [&](robot::FrameIndex body) {
+    for (const int d : model.frame_dofs(body)) {
+      if (d >= 3 && column_of_z_[d] >= 0) return false;
     }
-    sphere_body_of_.push_back(static_cast<int>(sphere_bodies_.size()) - 1);
+    const Eigen::VectorXd& z0 = problem_.z_init.front();
+    Eigen::VectorXd z1 = z0;
+    z1[0] += 0.7;
+    z1[1] -= 0.4;
+    z1[2] += 1.1;
+    const core::SE3 X_B = base_pose(z0).Inverse() * model.Pose(body, z0);
+    const core::SE3 predicted = base_pose(z1) * X_B, actual = model.Pose(body, z1);
+    return (predicted.translation() - actual.translation()).norm() < 1e-9 &&
+           (predicted.rotation().matrix() - actual.rotation().matrix()).norm() < 1e-9;
+  };
+  robot::FrameIndex previous_body;
+  bool previous_rigid = false;
+  for (std::size_t s = 0; s < S; ++s) {
+    const Sphere& sphere = problem_.spheres[s];
+    if (s == 0 || sphere.body != previous_body) {
+      previous_body = sphere.body;
+      previous_rigid = rigid_in_base(sphere.body);
+      if (!previous_rigid) moving_bodies_.push_back(sphere.body);
+    }
+    sphere_body_of_.push_back(previous_rigid ? -1 : static_cast<int>(moving_bodies_.size()) - 1);
   }
-  body_X_.resize(sphere_bodies_.size());
-  sphere_X_.resize(S);
+  rigid_c_B_.assign(S * problem_.K(), Vector3d::Zero());
+  for (int k = 0; k < problem_.K(); ++k) {
+    const core::SE3 X_BW = base_pose(problem_.z_init[k]).Inverse();
+    for (std::size_t s = 0; s < S; ++s) {
+      if (sphere_body_of_[s] >= 0) continue;
+      const Sphere& sphere = problem_.spheres[s];
+      rigid_c_B_[k * S + s] = X_BW * (model.Pose(sphere.body, problem_.z_init[k]) * sphere.center);
+    }
+  }
+  body_X_.resize(moving_bodies_.size());
   sphere_c_.resize(S);
   sphere_J_.assign(S, Eigen::MatrixXd::Zero(3, problem_.n()));
   sphere_J_ready_.assign(S, 0);
@@ -416,11 +454,12 @@ double Evaluator::Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* 
     for (int k = lo(F, 0); k < hi(K, 0); ++k) {
       const Matrix3d R_WB = Eigen::AngleAxisd(z_[k][2], Vector3d::UnitZ()).toRotationMatrix();
       const Vector3d t_WB(z_[k][0], z_[k][1], 0.0);
-      model.Poses(sphere_bodies_, z_[k], body_X_.data());
+      if (!moving_bodies_.empty()) model.Poses(moving_bodies_, z_[k], body_X_.data());
+      const Vector3d* rigid_c = rigid_c_B_.data() + static_cast<std::size_t>(k) * S;
       for (int s = 0; s < S; ++s) {
-        const Sphere& sphere = P.spheres[s];
-        sphere_X_[s] = body_X_[sphere_body_of_[s]];
-        sphere_c_[s] = sphere_X_[s] * sphere.center;
+        const int b = sphere_body_of_[s];
+        sphere_c_[s] =
+            b < 0 ? Vector3d(R_WB * rigid_c[s] + t_WB) : body_X_[b] * P.spheres[s].center;
         sphere_J_ready_[s] = 0;
       }
       // The sphere centre's Jacobian in variable columns (3 × n), computed on first use.

@@ -193,12 +193,14 @@ class Evaluator {
   std::vector<char> arm_moves_;     // per sphere
   std::vector<int> column_of_z_;    // z index → variable column (−1 if not optimised)
   std::vector<Eigen::VectorXd> z_;  // workspace: full configuration per sample
-  std::vector<robot::FrameIndex> sphere_bodies_;  // distinct sphere bodies, in sphere order
-  std::vector<int> sphere_body_of_;               // per sphere: index into sphere_bodies_
-  std::vector<core::SE3> body_X_;                 // per sphere body: its pose at the sample
-  std::vector<core::SE3> sphere_X_;        // per sphere: its body's pose at the current sample
-  std::vector<Eigen::Vector3d> sphere_c_;  // centre, world
-  std::vector<Eigen::MatrixXd> sphere_J_;  // 3 × n centre Jacobian, computed on first use
+  // Sphere bodies that an optimised arm joint moves, in sphere order, posed by the kinematics
+  // at each sample; the others are rigid in the base frame at each sample.
+  std::vector<robot::FrameIndex> moving_bodies_;
+  std::vector<int> sphere_body_of_;  // per sphere: index into moving_bodies_, or −1 if rigid
+  std::vector<Eigen::Vector3d> rigid_c_B_;  // K × spheres: a rigid sphere's centre, base frame
+  std::vector<core::SE3> body_X_;           // per moving body: its pose at the sample
+  std::vector<Eigen::Vector3d> sphere_c_;   // centre, world
+  std::vector<Eigen::MatrixXd> sphere_J_;   // 3 × n centre Jacobian, computed on first use
   std::vector<char> sphere_J_ready_;
   robot::Jacobian J_frame_;
   Eigen::MatrixXd Jr_;  // workspace rows × n for one residual block

@@ -1,5 +1,6 @@
 #include "wholebody/problem.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <random>
 
@@ -110,6 +111,40 @@ TEST(ProblemTest, AnalyticJacobianMatchesFiniteDifferences) {
     for (int i = 0; i < r.size(); ++i)
       worst = std::max(worst, (J.row(i) - J_fd.row(i)).cwiseAbs().maxCoeff());
     EXPECT_LT(worst, 1e-6) << "seed " << seed;
+  }
+}
+
+// Spheres that no optimised arm joint moves (the idle arm's, the body's) are carried by the base
+// pose from centres computed once per sample; posed by the kinematics instead (the idle arm's
+// joints optimised, at their z_init values) they give the same clearance cost wherever the base
+// goes.
+TEST(ProblemTest, SpheresRigidInTheBaseFollowTheBase) {
+  Problem P = EveryTerm(8, 11);
+  const robot::Model& model = *P.model;
+  // A box inside the margin of the idle right arm's elbow at sample 4.
+  const Vector3d elbow = model.Pose(P.spheres[3].body, P.z_init[4]) * P.spheres[3].center;
+  P.obstacles.push_back(
+      {core::SE3::Translation(elbow + Vector3d(0.05, 0, 0)), {0.1, 0.1, 0.1}, "right"});
+  Problem Q = P;
+  const int right = model.arm("right").first_index;
+  for (int i = 0; i < 7; ++i) Q.dofs.push_back(right + i);
+  std::sort(Q.dofs.begin(), Q.dofs.end());
+  Evaluator rigid(P), posed(Q);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<> u(-1, 1);
+  for (int trial = 0; trial < 5; ++trial) {
+    std::vector<Eigen::VectorXd> z = P.z_init;
+    for (Eigen::VectorXd& zk : z) {
+      zk[0] += 0.05 * u(rng);
+      zk[1] += 0.05 * u(rng);
+      zk[2] += 0.1 * u(rng);
+    }
+    std::array<double, kTermCount> a, b;
+    rigid.Evaluate(rigid.Pack(z), &a);
+    posed.Evaluate(posed.Pack(z), &b);
+    const int clearance = static_cast<int>(Term::kClearance);
+    EXPECT_GT(b[clearance], 0.0);
+    EXPECT_NEAR(a[clearance], b[clearance], 1e-9 * std::max(1.0, b[clearance])) << trial;
   }
 }
 
