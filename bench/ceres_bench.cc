@@ -21,6 +21,7 @@ using namespace saki;
 // SAKI_COMPARE_TOLERANCE, e.g. 1e-6, to compare at another function tolerance).
 wholebody::SolverOptions CompareOptions() {
   wholebody::SolverOptions o;
+  o.parallel = false;  // one thread each: Ceres runs with num_threads = 1
   if (const char* tol = std::getenv("SAKI_COMPARE_TOLERANCE")) {
     o.function_tolerance = std::atof(tol);
     o.max_iterations = 500;

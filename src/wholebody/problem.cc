@@ -2,8 +2,15 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <cstdlib>
+#include <exception>
+#include <mutex>
 #include <string>
+#include <thread>
 
 #include "core/error.h"
 
@@ -137,7 +144,143 @@ double Evaluator::BoxCache::Distance(const Vector3d& p, Vector3d* gradient) cons
   return BoxSignedDistance(R, center, half_size, p, gradient);
 }
 
-Evaluator::Evaluator(const Problem& problem) : problem_(problem) {
+namespace {
+
+// Fewest free samples for which an evaluation is split over two threads.
+constexpr int kMinSplitSamples = 32;
+
+// One process-wide worker thread that runs the second half of split evaluations: claimed by one
+// evaluation at a time (another evaluation that finds it claimed does its second half itself).
+// A solve evaluates every few hundred microseconds, and waking a sleeping thread costs tens of
+// microseconds on a VM, so both sides spin briefly before they sleep on a condition variable.
+// Nothing here allocates.
+class Worker {
+ public:
+  // The worker, started on first use; null on a single-core machine or with
+  // SAKI_SOLVER_THREADS=1 in the environment.
+  static Worker* Get() {
+    static const bool enabled = [] {
+      const char* env = std::getenv("SAKI_SOLVER_THREADS");
+      if (env != nullptr && std::string(env) == "1") return false;
+      return std::thread::hardware_concurrency() >= 2;
+    }();
+    if (!enabled) return nullptr;
+    static Worker worker;
+    return &worker;
+  }
+
+  // Starts fn(context) on the worker unless another evaluation holds it (then false).
+  bool TryPost(void (*fn)(void*), void* context) {
+    if (claimed_.exchange(true, std::memory_order_acquire)) return false;
+    fn_ = fn;
+    context_ = context;
+    error_ = nullptr;
+    state_.store(kPosted, std::memory_order_release);
+    std::lock_guard<std::mutex> lock(mutex_);  // a sleeping worker checks state_ under it
+    wake_.notify_one();
+    return true;
+  }
+
+  // Takes the posted job back if the worker has not started it (a sleeping worker wakes slowly:
+  // the caller then runs the job itself, false), or waits for it (true). Either way the worker is
+  // released; what the job threw on the worker is rethrown.
+  bool Finish() {
+    int posted = kPosted;
+    if (state_.compare_exchange_strong(posted, kIdle, std::memory_order_acq_rel)) {
+      claimed_.store(false, std::memory_order_release);
+      return false;
+    }
+    if (!SpinUntil(kDone)) {
+      std::unique_lock<std::mutex> lock(mutex_);
+      finished_.wait(lock, [&] { return state_.load(std::memory_order_acquire) == kDone; });
+    }
+    const std::exception_ptr error = error_;
+    state_.store(kIdle, std::memory_order_relaxed);
+    claimed_.store(false, std::memory_order_release);
+    if (error) std::rethrow_exception(error);
+    return true;
+  }
+
+  Worker(const Worker&) = delete;
+  Worker& operator=(const Worker&) = delete;
+
+ private:
+  enum : int { kIdle, kPosted, kRunning, kDone };
+  // Longer than a factorization between two evaluations of the cold benchmark (about 0.15 ms).
+  static constexpr std::chrono::microseconds kSpin{300};
+
+  Worker() : thread_([this] { Loop(); }) {}
+  ~Worker() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_one();
+    thread_.join();
+  }
+
+  // Spins for at most kSpin (checking the clock every 64 polls); true once state_ is `state`.
+  bool SpinUntil(int state) const {
+    const auto until = std::chrono::steady_clock::now() + kSpin;
+    for (int i = 1;; ++i) {
+      if (state_.load(std::memory_order_acquire) == state) return true;
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();
+#endif
+      if (i % 64 == 0 && std::chrono::steady_clock::now() > until) return false;
+    }
+  }
+
+  void Loop() {
+    for (;;) {
+      if (!SpinUntil(kPosted)) {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock,
+                   [&] { return stop_ || state_.load(std::memory_order_acquire) == kPosted; });
+        if (stop_) return;
+      }
+      int posted = kPosted;
+      if (!state_.compare_exchange_strong(posted, kRunning, std::memory_order_acq_rel)) {
+        continue;  // taken back by the caller
+      }
+      try {
+        fn_(context_);
+      } catch (...) {
+        error_ = std::current_exception();
+      }
+      state_.store(kDone, std::memory_order_release);
+      std::lock_guard<std::mutex> lock(mutex_);  // a sleeping caller checks state_ under it
+      finished_.notify_one();
+    }
+  }
+
+  std::atomic<bool> claimed_{false};
+  std::atomic<int> state_{kIdle};
+  std::mutex mutex_;
+  std::condition_variable wake_, finished_;
+  void (*fn_)(void*) = nullptr;
+  void* context_ = nullptr;
+  std::exception_ptr error_;
+  bool stop_ = false;
+  std::thread thread_;  // last: starts once the members above exist
+};
+
+template <class F>
+bool RunOnWorker(F& job) {
+  Worker* worker = Worker::Get();
+  return worker != nullptr &&
+         worker->TryPost([](void* context) { (*static_cast<F*>(context))(); }, &job);
+}
+
+bool FinishOnWorker() { return Worker::Get()->Finish(); }
+
+}  // namespace
+
+Evaluator::Evaluator(const Problem& problem) : Evaluator(problem, nullptr) {}
+
+Evaluator::~Evaluator() = default;
+
+Evaluator::Evaluator(const Problem& problem, const Evaluator* parent) : problem_(problem) {
   problem_.Validate();
   for (const Box& box : problem_.obstacles) obstacles_.emplace_back(box);
   for (const Box& box : problem_.body_boxes) body_boxes_.emplace_back(box);
@@ -181,6 +324,8 @@ Evaluator::Evaluator(const Problem& problem) : problem_(problem) {
     return (predicted.translation() - actual.translation()).norm() < 1e-9 &&
            (predicted.rotation().matrix() - actual.rotation().matrix()).norm() < 1e-9;
   };
+  std::vector<robot::FrameIndex> rigid_bodies;
+  std::vector<int> rigid_body_of(S, -1);
   robot::FrameIndex previous_body;
   bool previous_rigid = false;
   for (std::size_t s = 0; s < S; ++s) {
@@ -188,18 +333,42 @@ Evaluator::Evaluator(const Problem& problem) : problem_(problem) {
     if (s == 0 || sphere.body != previous_body) {
       previous_body = sphere.body;
       previous_rigid = rigid_in_base(sphere.body);
-      if (!previous_rigid) moving_bodies_.push_back(sphere.body);
+      (previous_rigid ? rigid_bodies : moving_bodies_).push_back(sphere.body);
     }
     sphere_body_of_.push_back(previous_rigid ? -1 : static_cast<int>(moving_bodies_.size()) - 1);
+    if (previous_rigid) rigid_body_of[s] = static_cast<int>(rigid_bodies.size()) - 1;
   }
-  rigid_c_B_.assign(S * problem_.K(), Vector3d::Zero());
-  for (int k = 0; k < problem_.K(); ++k) {
-    const core::SE3 X_BW = base_pose(problem_.z_init[k]).Inverse();
-    for (std::size_t s = 0; s < S; ++s) {
-      if (sphere_body_of_[s] >= 0) continue;
-      const Sphere& sphere = problem_.spheres[s];
-      rigid_c_B_[k * S + s] = X_BW * (model.Pose(sphere.body, problem_.z_init[k]) * sphere.center);
+  if (parent != nullptr) {
+    rigid_c_B_ = parent->rigid_c_B_;
+  } else {
+    // From sample F − 2 on (earlier ones enter no evaluated term); a sample whose non-optimised
+    // joints are those of the sample before (the idle arm at rest) takes its centres.
+    const int K = problem_.K();
+    auto table = std::make_shared<std::vector<Vector3d>>(S * K, Vector3d::Zero());
+    std::vector<int> kept_joints;
+    for (int d = 3; d < model.nz(); ++d) {
+      if (column_of_z_[d] < 0) kept_joints.push_back(d);
     }
+    std::vector<core::SE3> X(rigid_bodies.size());
+    const int start = std::max(0, problem_.fixed_prefix - 2);
+    for (int k = start; k < K && !rigid_bodies.empty(); ++k) {
+      const Eigen::VectorXd& z = problem_.z_init[k];
+      Vector3d* row = table->data() + static_cast<std::size_t>(k) * S;
+      const bool same =
+          k > start && std::all_of(kept_joints.begin(), kept_joints.end(),
+                                   [&](int d) { return z[d] == problem_.z_init[k - 1][d]; });
+      if (same) {
+        std::copy(row - S, row, row);
+        continue;
+      }
+      model.Poses(rigid_bodies, z, X.data());
+      const core::SE3 X_BW = base_pose(z).Inverse();
+      for (std::size_t s = 0; s < S; ++s) {
+        if (rigid_body_of[s] >= 0)
+          row[s] = X_BW * (X[rigid_body_of[s]] * problem_.spheres[s].center);
+      }
+    }
+    rigid_c_B_ = std::move(table);
   }
   body_X_.resize(moving_bodies_.size());
   sphere_c_.resize(S);
@@ -207,6 +376,17 @@ Evaluator::Evaluator(const Problem& problem) : problem_(problem) {
   sphere_J_ready_.assign(S, 0);
   J_frame_.resize(6, robot::Model::kMaxChainJoints);
   Jr_.resize(6, 2 * problem_.n());
+}
+
+void Evaluator::SplitEvaluations(bool split) {
+  const int free_samples = problem_.K() - problem_.fixed_prefix;
+  split_enabled_ = split && free_samples >= kMinSplitSamples;
+  if (!split_enabled_ || helper_) return;
+  split_ = problem_.fixed_prefix + free_samples / 2;
+  helper_.reset(new Evaluator(problem_, this));
+  helper_->split_ = split_;
+  helper_->shared_H_.assign(6, Eigen::MatrixXd::Zero(problem_.n(), problem_.n()));
+  helper_->shared_g_.setZero(2 * problem_.n());
 }
 
 Eigen::VectorXd Evaluator::Pack(const std::vector<Eigen::VectorXd>& z) const {
@@ -267,12 +447,12 @@ void AddJtJ(Eigen::MatrixXd& H, const JB& B, const JA& A) {  // H += BᵀA
   }
 }
 template <class J, class R>
-void AddJtr(Eigen::VectorXd& g, int offset, const J& A, const R& r) {  // g[offset..] += Aᵀr
+void AddJtr(double* g, const J& A, const R& r) {  // g[0 .. n) += Aᵀr
   const int n = static_cast<int>(A.cols()), m = static_cast<int>(A.rows());
   for (int i = 0; i < n; ++i) {
     double sum = 0;
     for (int k = 0; k < m; ++k) sum += A(k, i) * r[k];
-    g[offset + i] += sum;
+    g[i] += sum;
   }
 }
 
@@ -282,14 +462,27 @@ struct NormalSink {
   std::vector<Eigen::MatrixXd>* H;
   Eigen::VectorXd* g;
   int n, fixed_prefix;
+  // The second half of a split evaluation (rows whose last sample is ≥ split): the block columns
+  // split − 2 and split − 1, and their entries of g, which the first half writes too, go to
+  // shared_H (6 blocks) and shared_g (2 n) instead, added afterwards.
+  int split = -1;
+  Eigen::MatrixXd* shared_H = nullptr;
+  double* shared_g = nullptr;
 
-  Eigen::MatrixXd& Block(int i, int j) { return (*H)[Evaluator::BlockIndex(i, j)]; }
+  Eigen::MatrixXd& Block(int i, int j) {
+    if (j < split) return shared_H[Evaluator::BlockIndex(i, j) - 3 * (split - 2)];
+    return (*H)[Evaluator::BlockIndex(i, j)];
+  }
+  double& G(int sample, int i) {
+    if (sample < split) return shared_g[(sample - (split - 2)) * n + i];
+    return (*g)[sample * n + i];
+  }
 
   template <class R, class J>
   void Dense(Term, int k, const R& r, const J& Jk) {
     if (k < fixed_prefix) return;
     AddLowerJtJ(Block(k, k), Jk);
-    AddJtr(*g, k * n, Jk, r);
+    AddJtr(&G(k, 0), Jk, r);
   }
   template <class R, class J>
   void Pair(Term, int k, const R& r, const J& Jab) {
@@ -297,19 +490,19 @@ struct NormalSink {
     const auto Jb = Jab.rightCols(n);
     if (k >= fixed_prefix) {
       AddLowerJtJ(Block(k, k), Ja);
-      AddJtr(*g, k * n, Ja, r);
+      AddJtr(&G(k, 0), Ja, r);
       AddJtJ(Block(k + 1, k), Jb, Ja);
     }
     if (k + 1 >= fixed_prefix) {
       AddLowerJtJ(Block(k + 1, k + 1), Jb);
-      AddJtr(*g, (k + 1) * n, Jb, r);
+      AddJtr(&G(k + 1, 0), Jb, r);
     }
   }
   void Scalar(Term, int dof, int first, int count, const double* c, double r) {
     for (int a = 0; a < count; ++a) {
       const int ka = first + a;
       if (ka < fixed_prefix) continue;
-      (*g)[ka * n + dof] += c[a] * r;
+      G(ka, dof) += c[a] * r;
       for (int b = 0; b <= a; ++b) {
         const int kb = first + b;
         if (kb < fixed_prefix) continue;
@@ -382,18 +575,19 @@ double Evaluator::Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* 
   Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, robot::Model::kMaxChainJoints> Jp;
   // Terms that involve only fixed samples are constants: they are not evaluated.
   const int F = P.fixed_prefix;
-  // A window evaluation emits only the rows whose last sample is window_: per-sample terms at
-  // k = window_, pairs at k = window_ − 1, triples centred at window_ − 1.
-  const int W = window_;
+  // A window evaluation emits only the rows whose last sample is in [window_lo_, window_hi_):
+  // per-sample terms at k, pairs at k − 1, triples centred at k − 1 for k in the window.
+  const bool windowed = window_lo_ >= 0;
+  const int W0 = window_lo_, W1 = window_hi_;
   auto lo = [&](int from, int last_offset) {
-    return W < 0 ? from : std::max(from, W - last_offset);
+    return windowed ? std::max(from, W0 - last_offset) : from;
   };
-  auto hi = [&](int to, int last_offset) { return W < 0 ? to : std::min(to, W - last_offset + 1); };
+  auto hi = [&](int to, int last_offset) { return windowed ? std::min(to, W1 - last_offset) : to; };
 
   // 1. Frame goals: object points and TCP points.
   for (const FrameGoal& goal : P.goals) {
     const int k = goal.sample;
-    if (k < F || (W >= 0 && k != W)) continue;
+    if (k < F || (windowed && (k < W0 || k >= W1))) continue;
     const int m = static_cast<int>(model.frame_dofs(goal.frame).size());
     auto J = J_frame_.leftCols(m);
     model.PoseAndJacobian(goal.frame, z_[k], &X, J);
@@ -455,7 +649,7 @@ double Evaluator::Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* 
       const Matrix3d R_WB = Eigen::AngleAxisd(z_[k][2], Vector3d::UnitZ()).toRotationMatrix();
       const Vector3d t_WB(z_[k][0], z_[k][1], 0.0);
       if (!moving_bodies_.empty()) model.Poses(moving_bodies_, z_[k], body_X_.data());
-      const Vector3d* rigid_c = rigid_c_B_.data() + static_cast<std::size_t>(k) * S;
+      const Vector3d* rigid_c = rigid_c_B_->data() + static_cast<std::size_t>(k) * S;
       for (int s = 0; s < S; ++s) {
         const int b = sphere_body_of_[s];
         sphere_c_[s] =
@@ -613,15 +807,81 @@ double Evaluator::Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* 
 
 double Evaluator::Evaluate(const Eigen::VectorXd& x, std::array<double, kTermCount>* per_term,
                            std::vector<Eigen::MatrixXd>* H, Eigen::VectorXd* g) {
-  if (H == nullptr) {
-    CostSink sink;
+  const int F = problem_.fixed_prefix, n = problem_.n();
+  // Each half clears the block columns it owns (the first half those before split_).
+  auto clear = [&](int from, int to) {
+    for (int b = 3 * from; b < 3 * to; ++b) (*H)[b].setZero();
+    g->segment(from * n, (to - from) * n).setZero();
+  };
+  if (!split_enabled_) {
+    if (H != nullptr) clear(F, problem_.K());
+    if (H == nullptr) {
+      CostSink sink;
+      return Run(x, per_term, sink);
+    }
+    NormalSink sink{H, g, n, F};
     return Run(x, per_term, sink);
   }
-  const int F = problem_.fixed_prefix, n = problem_.n();
-  for (std::size_t b = 3 * static_cast<std::size_t>(F); b < H->size(); ++b) (*H)[b].setZero();
-  g->tail(g->size() - F * n).setZero();
-  NormalSink sink{H, g, problem_.n(), problem_.fixed_prefix};
-  return Run(x, per_term, sink);
+  // Split: the second half on the worker thread while this one does the first, or here after it
+  // when there is no worker free (the same arithmetic either way).
+  std::array<double, kTermCount> second{};
+  double second_cost = 0;
+  auto second_half = [&] { second_cost = helper_->RunSecondHalf(x, &second, H, g); };
+  const bool handed_over = RunOnWorker(second_half);
+  window_lo_ = 0;
+  window_hi_ = split_;
+  double cost = 0;
+  try {
+    if (H != nullptr) clear(F, split_);
+    if (H == nullptr) {
+      CostSink sink;
+      cost = Run(x, per_term, sink);
+    } else {
+      NormalSink sink{H, g, n, F};
+      cost = Run(x, per_term, sink);
+    }
+  } catch (...) {
+    window_lo_ = window_hi_ = -1;
+    if (handed_over) FinishOnWorker();  // the worker must be done with this frame's lambda
+    throw;
+  }
+  window_lo_ = window_hi_ = -1;
+  if (!handed_over || !FinishOnWorker()) second_half();
+  for (int t = 0; t < kTermCount; ++t) (*per_term)[t] += second[t];
+  if (H != nullptr) {
+    // The shared columns: the second half wrote them to the helper's own storage.
+    for (int b = 0; b < 6; ++b) {
+      const int index = 3 * (split_ - 2) + b;
+      if (index >= 3 * F) (*H)[index] += helper_->shared_H_[b];
+    }
+    for (int j = 0; j < 2 * n; ++j) {
+      const int entry = (split_ - 2) * n + j;
+      if (entry >= F * n) (*g)[entry] += helper_->shared_g_[j];
+    }
+  }
+  return cost + second_cost;
+}
+
+double Evaluator::RunSecondHalf(const Eigen::VectorXd& x, std::array<double, kTermCount>* per_term,
+                                std::vector<Eigen::MatrixXd>* H, Eigen::VectorXd* g) {
+  // This is the helper: split_ is the parent's.
+  window_lo_ = split_;
+  window_hi_ = problem_.K();
+  double cost = 0;
+  if (H == nullptr) {
+    CostSink sink;
+    cost = Run(x, per_term, sink);
+  } else {
+    for (int b = 3 * split_; b < 3 * problem_.K(); ++b) (*H)[b].setZero();
+    g->tail((problem_.K() - split_) * problem_.n()).setZero();
+    for (Eigen::MatrixXd& B : shared_H_) B.setZero();
+    shared_g_.setZero();
+    NormalSink sink{
+        H, g, problem_.n(), problem_.fixed_prefix, split_, shared_H_.data(), shared_g_.data()};
+    cost = Run(x, per_term, sink);
+  }
+  window_lo_ = window_hi_ = -1;
+  return cost;
 }
 
 // Rows of one window, written where Ceres wants them: residuals in order, Jacobians row-major per
@@ -686,9 +946,10 @@ int Evaluator::WindowRows(int k) {
   }
   WindowSink sink{problem_.n(), std::max(0, k - 2), k - std::max(0, k - 2) + 1, nullptr, nullptr};
   std::array<double, kTermCount> per_term;
-  window_ = k;
+  window_lo_ = k;
+  window_hi_ = k + 1;
   Run(window_x_, &per_term, sink);
-  window_ = -1;
+  window_lo_ = window_hi_ = -1;
   return sink.rows;
 }
 
@@ -701,9 +962,10 @@ void Evaluator::EvaluateWindow(int k, const double* const* x, double* residuals,
   }
   WindowSink sink{n, first, k - first + 1, residuals, jacobians};
   std::array<double, kTermCount> per_term;
-  window_ = k;
+  window_lo_ = k;
+  window_hi_ = k + 1;
   Run(window_x_, &per_term, sink);
-  window_ = -1;
+  window_lo_ = window_hi_ = -1;
 }
 
 void Evaluator::DenseResidual(const Eigen::VectorXd& x, Eigen::VectorXd* r, Eigen::MatrixXd* J) {

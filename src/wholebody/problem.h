@@ -2,6 +2,7 @@
 
 #include <array>
 #include <climits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -140,6 +141,9 @@ struct Problem {
 class Evaluator {
  public:
   explicit Evaluator(const Problem& problem);
+  ~Evaluator();
+  Evaluator(const Evaluator&) = delete;
+  Evaluator& operator=(const Evaluator&) = delete;
 
   /// Cost ½‖r(x)‖² at the variables `x` (K·n, sample-major) and its split by term. Terms that
   /// involve only fixed samples are constants and are left out. With `H`
@@ -148,6 +152,16 @@ class Evaluator {
   /// written nor cleared.
   double Evaluate(const Eigen::VectorXd& x, std::array<double, kTermCount>* per_term,
                   std::vector<Eigen::MatrixXd>* H = nullptr, Eigen::VectorXd* g = nullptr);
+
+  /// With `split`, evaluations of a problem with at least 32 free samples are split in two halves
+  /// (the rows whose last sample is before the middle free sample, and the others), the second
+  /// on a process-wide worker thread while this one computes the first. The halves' sums are
+  /// added in a fixed order, so the numbers do not depend on whether a worker did the second half
+  /// (when it is busy with another evaluator's, asleep, absent on a single core or turned off by
+  /// SAKI_SOLVER_THREADS=1 in the environment, this thread computes both); they differ from an
+  /// unsplit evaluation's by rounding. Off by default. Allocates on the first call that turns it
+  /// on.
+  void SplitEvaluations(bool split);
 
   /// The full residual vector and dense Jacobian (for tests against finite differences; slow and
   /// allocating). Rows are the residuals in a fixed order whatever their activity.
@@ -176,6 +190,19 @@ class Evaluator {
   template <class Sink>
   double Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* per_term, Sink& sink);
 
+  // Evaluations of long problems are split in two at sample split_: the rows whose last sample
+  // is before it here, the others by helper_ (an evaluator of the same problem with its own
+  // workspace) on a second thread when one is free — or here after the first half, which gives
+  // the same numbers. See Evaluate.
+  Evaluator(const Problem& problem, const Evaluator* parent);  // parent: for the helper
+  double RunSecondHalf(const Eigen::VectorXd& x, std::array<double, kTermCount>* per_term,
+                       std::vector<Eigen::MatrixXd>* H, Eigen::VectorXd* g);
+  int split_ = -1;
+  bool split_enabled_ = false;
+  std::unique_ptr<Evaluator> helper_;
+  std::vector<Eigen::MatrixXd> shared_H_;  // the second half's blocks of columns split_ − 2, − 1
+  Eigen::VectorXd shared_g_;               // and its entries of g for those samples
+
   struct BoxCache {  // a box with its rotation matrix and bounding radius
     explicit BoxCache(const Box& box);
     double Distance(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const;
@@ -187,7 +214,8 @@ class Evaluator {
   };
 
   const Problem& problem_;
-  int window_ = -1;           // ≥ 0: emit only rows whose last sample is this
+  // ≥ 0: emit only the rows whose last sample is in [window_lo_, window_hi_)
+  int window_lo_ = -1, window_hi_ = -1;
   Eigen::VectorXd window_x_;  // full variables for window evaluations
   std::vector<BoxCache> obstacles_, body_boxes_;
   std::vector<char> arm_moves_;     // per sphere
@@ -197,10 +225,11 @@ class Evaluator {
   // at each sample; the others are rigid in the base frame at each sample.
   std::vector<robot::FrameIndex> moving_bodies_;
   std::vector<int> sphere_body_of_;  // per sphere: index into moving_bodies_, or −1 if rigid
-  std::vector<Eigen::Vector3d> rigid_c_B_;  // K × spheres: a rigid sphere's centre, base frame
-  std::vector<core::SE3> body_X_;           // per moving body: its pose at the sample
-  std::vector<Eigen::Vector3d> sphere_c_;   // centre, world
-  std::vector<Eigen::MatrixXd> sphere_J_;   // 3 × n centre Jacobian, computed on first use
+  // K × spheres: a rigid sphere's centre in the base frame (shared with the helper)
+  std::shared_ptr<const std::vector<Eigen::Vector3d>> rigid_c_B_;
+  std::vector<core::SE3> body_X_;          // per moving body: its pose at the sample
+  std::vector<Eigen::Vector3d> sphere_c_;  // centre, world
+  std::vector<Eigen::MatrixXd> sphere_J_;  // 3 × n centre Jacobian, computed on first use
   std::vector<char> sphere_J_ready_;
   robot::Jacobian J_frame_;
   Eigen::MatrixXd Jr_;  // workspace rows × n for one residual block

@@ -305,6 +305,9 @@ SolverReport BandedSolver::Solve(VectorXd* x_inout, const SolverOptions& options
   for (int j = fixed_ * n_; j < N; ++j) x[j] = std::clamp(x[j], lower_[j], upper_[j]);
   SolverReport report;
   std::array<double, kTermCount> per_term;
+  // A solve of a few iterations (the one-iteration replan) evaluates too little to repay the
+  // hand-over to the worker thread: measured on the warm benchmark, 0.68 → 0.73 ms mean.
+  evaluator_.SplitEvaluations(options.parallel && options.max_iterations > 2);
   double cost = evaluator_.Evaluate(x, &per_term, &H_, &g_);
   report.jacobian_evaluations = 1;
   report.initial_cost = cost;

@@ -43,6 +43,10 @@ struct SolverOptions {
   double step_tolerance = 1e-8;       ///< stop when the step's max norm is below this
   double initial_lambda = 1e-4;       ///< Levenberg–Marquardt damping (relative to diag(JᵀJ))
   bool log = false;                   ///< one line per iteration on stderr
+  /// Split each evaluation over two threads (Evaluator::SplitEvaluations) when the solve may take
+  /// more than two iterations. The numbers do not depend on the threads the machine has; they
+  /// differ from an unsplit solve's by rounding.
+  bool parallel = true;
 };
 
 /// What a solve did.

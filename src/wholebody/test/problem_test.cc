@@ -183,6 +183,52 @@ TEST(ProblemTest, NormalEquationsAreJtJAndJtr) {
   }
 }
 
+// An evaluation split in two halves (the second on the worker thread when it is free) gives the
+// cost, terms, JᵀJ and Jᵀr of the whole one to rounding, and the same numbers every time,
+// whoever computed the second half (the first call usually finds the worker asleep and computes
+// both halves itself, the next ones hand the second over).
+TEST(ProblemTest, SplitEvaluationsMatchTheWholeOne) {
+  Problem P = EveryTerm(48, 5, 0.05);
+  P.fixed_prefix = 3;
+  Evaluator whole(P), split(P);
+  split.SplitEvaluations(true);
+  const Eigen::VectorXd x = whole.Pack(P.z_init);
+  const int n = P.n(), K = P.K();
+  auto zero_blocks = [&] {
+    return std::vector<Eigen::MatrixXd>(whole.num_blocks(), Eigen::MatrixXd::Zero(n, n));
+  };
+  std::vector<Eigen::MatrixXd> H = zero_blocks();
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(K * n);
+  std::array<double, kTermCount> terms;
+  const double cost = whole.Evaluate(x, &terms, &H, &g);
+  std::vector<Eigen::MatrixXd> first_H;
+  Eigen::VectorXd first_g;
+  double first_cost = 0;
+  for (int call = 0; call < 4; ++call) {
+    std::vector<Eigen::MatrixXd> Hs = zero_blocks();
+    Eigen::VectorXd gs = Eigen::VectorXd::Zero(K * n);
+    std::array<double, kTermCount> split_terms;
+    const double split_cost = split.Evaluate(x, &split_terms, &Hs, &gs);
+    EXPECT_NEAR(split_cost, cost, 1e-12 * cost);
+    for (int t = 0; t < kTermCount; ++t) EXPECT_NEAR(split_terms[t], terms[t], 1e-12 * cost);
+    EXPECT_LT((gs - g).norm(), 1e-12 * (1 + g.norm()));
+    for (int b = 3 * P.fixed_prefix; b < whole.num_blocks(); ++b) {
+      EXPECT_LT((Hs[b] - H[b]).norm(), 1e-12 * (1 + H[b].norm())) << "block " << b;
+    }
+    std::array<double, kTermCount> cost_terms;
+    EXPECT_EQ(split.Evaluate(x, &cost_terms), split_cost);
+    if (call == 0) {
+      first_H = Hs;
+      first_g = gs;
+      first_cost = split_cost;
+      continue;
+    }
+    EXPECT_EQ(split_cost, first_cost) << "call " << call;
+    EXPECT_EQ(gs, first_g) << "call " << call;
+    for (int b = 0; b < whole.num_blocks(); ++b) EXPECT_EQ(Hs[b], first_H[b]) << "block " << b;
+  }
+}
+
 // The window rows (what the Ceres peer solves) partition the residual: their cost is the cost,
 // their Jacobians assemble the gradient.
 TEST(ProblemTest, WindowsPartitionTheResidual) {
@@ -278,8 +324,12 @@ TEST(BandedSolverTest, ReachesGoalsRespectsBoundsAndKeepsFixedSamples) {
   }
 }
 
-TEST(BandedSolverTest, AllocationFreeIterations) {
-  Problem P = EveryTerm(20, 5);
+// K = 48: long enough for split evaluations (with more than two iterations; the first such solve
+// allocates the helper evaluator and starts the worker thread).
+class AllocationTest : public ::testing::TestWithParam<int> {};
+
+TEST_P(AllocationTest, AllocationFreeIterations) {
+  Problem P = EveryTerm(GetParam(), 5);
   BandedSolver solver(P);
   const Eigen::VectorXd x0 = solver.evaluator().Pack(P.z_init);
   // The allocations of a solve do not depend on how many iterations it runs.
@@ -296,10 +346,13 @@ TEST(BandedSolverTest, AllocationFreeIterations) {
     EXPECT_EQ(r.iterations, iterations) << r.reason;
     return used;
   };
-  const long one = allocations(1), many = allocations(15);
-  EXPECT_EQ(one, many);
+  allocations(3);
+  const long few = allocations(3), many = allocations(15);
+  EXPECT_EQ(allocations(1), few);
+  EXPECT_EQ(few, many);
   EXPECT_LE(many, 2);  // the report's message at most
 }
+INSTANTIATE_TEST_SUITE_P(BandedSolverTest, AllocationTest, ::testing::Values(20, 48));
 
 }  // namespace
 }  // namespace saki::wholebody
