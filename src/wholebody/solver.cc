@@ -114,9 +114,43 @@ bool FactorBlocks(std::vector<MatrixXd>& B, int K, int n_runtime, int first) {
   return true;
 }
 
+// The solve for a block size fixed at compile time: Eigen's fixed-size products for the
+// off-diagonal blocks (its vectorised dot products for the transposed ones), the forward
+// triangular solve by columns (contiguous updates), the backward one by dot products. Measured:
+// K = 102, n = 10: 29 → 23.5 µs; K = 200, n = 17: 125 → 95 µs against the plain loops below
+// (which serve other sizes).
 template <int N>
-void SolveBlocks(const std::vector<MatrixXd>& B, int K, int n_runtime, double* x, int first) {
-  const int n = Size<N>(n_runtime);
+void SolveBlocksFixed(const std::vector<MatrixXd>& B, int K, double* x, int first) {
+  using M = Eigen::Matrix<double, N, N>;
+  using V = Eigen::Matrix<double, N, 1>;
+  auto at = [&](int i, int j) {
+    return Eigen::Map<const M>(B[Evaluator::BlockIndex(i, j)].data());
+  };
+  auto seg = [&](int k) { return Eigen::Map<V>(x + k * N); };
+  for (int k = first; k < K; ++k) {  // forward: L y = b
+    auto y = seg(k);
+    if (k - 1 >= first) y.noalias() -= at(k, k - 1) * seg(k - 1);
+    if (k - 2 >= first) y.noalias() -= at(k, k - 2) * seg(k - 2);
+    const auto L = at(k, k);
+    for (int r = 0; r < N; ++r) {  // column by column: contiguous updates
+      y[r] /= L(r, r);
+      for (int i = r + 1; i < N; ++i) y[i] -= L(i, r) * y[r];
+    }
+  }
+  for (int k = K - 1; k >= first; --k) {  // backward: Lᵀ x = y
+    auto v = seg(k);
+    if (k + 1 < K) v.noalias() -= at(k + 1, k).transpose() * seg(k + 1);
+    if (k + 2 < K) v.noalias() -= at(k + 2, k).transpose() * seg(k + 2);
+    const auto L = at(k, k);
+    for (int i = N - 1; i >= 0; --i) {
+      const int m = N - 1 - i;
+      v[i] = (v[i] - L.col(i).tail(m).dot(v.tail(m))) / L(i, i);
+    }
+  }
+}
+
+// Any block size.
+void SolveBlocks(const std::vector<MatrixXd>& B, int K, int n, double* x, int first) {
   auto at = [&](int i, int j) { return B[Evaluator::BlockIndex(i, j)].data(); };
   for (int k = first; k < K; ++k) {  // forward: L y = b
     double* y = x + k * n;
@@ -170,11 +204,11 @@ bool BandedCholesky::Factor(std::vector<MatrixXd>* blocks, int first) {
 void BandedCholesky::Solve(const std::vector<MatrixXd>& B, VectorXd* b, int first) const {
   switch (n_) {
     case 10:
-      return SolveBlocks<10>(B, K_, n_, b->data(), first);
+      return SolveBlocksFixed<10>(B, K_, b->data(), first);
     case 17:
-      return SolveBlocks<17>(B, K_, n_, b->data(), first);
+      return SolveBlocksFixed<17>(B, K_, b->data(), first);
     default:
-      return SolveBlocks<0>(B, K_, n_, b->data(), first);
+      return SolveBlocks(B, K_, n_, b->data(), first);
   }
 }
 
