@@ -382,7 +382,21 @@ void Evaluator::SplitEvaluations(bool split) {
   const int free_samples = problem_.K() - problem_.fixed_prefix;
   split_enabled_ = split && free_samples >= kMinSplitSamples;
   if (!split_enabled_ || helper_) return;
-  split_ = problem_.fixed_prefix + free_samples / 2;
+  // Where the halves' work is about equal: a sample's spheres, smoothness and other rows cost
+  // about six times a frame goal's kinematics (measured on the bundled can disposal: 2.5 µs a
+  // sample, 0.4 µs a goal), and goals are not spread evenly (none on the free approach).
+  std::vector<double> work(problem_.K(), 0.0);
+  for (int k = problem_.fixed_prefix; k < problem_.K(); ++k) work[k] = 6.0;
+  for (const FrameGoal& goal : problem_.goals) {
+    if (goal.sample >= problem_.fixed_prefix) work[goal.sample] += 1.0;
+  }
+  double total = 0;
+  for (double w : work) total += w;
+  split_ = problem_.fixed_prefix;
+  for (double done = 0; split_ < problem_.K() && done + work[split_] <= total / 2; ++split_) {
+    done += work[split_];
+  }
+  split_ = std::clamp(split_, problem_.fixed_prefix + 8, problem_.K() - 8);
   helper_.reset(new Evaluator(problem_, this));
   helper_->split_ = split_;
   helper_->shared_H_.assign(6, Eigen::MatrixXd::Zero(problem_.n(), problem_.n()));
