@@ -154,7 +154,8 @@ class Evaluator {
                   std::vector<Eigen::MatrixXd>* H = nullptr, Eigen::VectorXd* g = nullptr);
 
   /// With `split`, evaluations of a problem with at least 32 free samples are split in two halves
-  /// (the rows whose last sample is before the middle free sample, and the others), the second
+  /// (the rows whose last sample is before a split sample, chosen from the problem so that the
+  /// halves' work is about equal, and the others), the second
   /// on a process-wide worker thread while this one computes the first. The halves' sums are
   /// added in a fixed order, so the numbers do not depend on whether a worker did the second half
   /// (when it is busy with another evaluator's, asleep, absent on a single core or turned off by
