@@ -268,10 +268,13 @@ TEST(ProblemTest, WindowsPartitionTheResidual) {
   }
 }
 
-TEST(BandedCholeskyTest, SolvesLikeADenseFactorisation) {
+// n = 10 and 17 (one arm, both arms) run the kernels fixed at compile time, 4 the general ones.
+class BandedCholeskyTest : public ::testing::TestWithParam<int> {};
+
+TEST_P(BandedCholeskyTest, SolvesLikeADenseFactorisation) {
   std::mt19937_64 rng(2);
   std::normal_distribution<> nd;
-  const int K = 9, n = 4;
+  const int K = 9, n = GetParam();
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(K * n, K * n);
   for (int i = 0; i < K * n; ++i) {
     for (int j = 0; j < K * n; ++j) {
@@ -298,6 +301,7 @@ TEST(BandedCholeskyTest, SolvesLikeADenseFactorisation) {
   chol.Solve(blocks, &x);
   EXPECT_LT((H * x - b).norm(), 1e-10 * b.norm());
 }
+INSTANTIATE_TEST_SUITE_P(BlockSizes, BandedCholeskyTest, ::testing::Values(4, 10, 17));
 
 TEST(BandedSolverTest, ReachesGoalsRespectsBoundsAndKeepsFixedSamples) {
   Problem P = EveryTerm(12, 4, 0.05);  // the base at 0.5 m/s: within its limits
