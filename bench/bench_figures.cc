@@ -1,5 +1,7 @@
 #include "bench/bench_figures.h"
 
+#include <utility>
+
 namespace saki::bench {
 
 std::vector<Figure> Figures(const std::map<std::string, Median>& medians) {
@@ -64,12 +66,12 @@ std::vector<Figure> Figures(const std::map<std::string, Median>& medians) {
     figures.push_back({"wholebody_iterations", counter("BM_BandedCanDisposal", "iterations"), ""});
   }
   if (ceres > 0 && banded > 0) figures.push_back({"ceres_ratio", ceres / banded, "x"});
-  for (const char* size : {"102/10", "200/17"}) {
-    const std::string suffix = std::string(size) == "102/10" ? "_k102_n10_us" : "_k200_n17_us";
-    const double factor = time_ns(std::string("BM_BandedFactor/") + size);
-    const double solve = time_ns(std::string("BM_BandedSolve/") + size);
-    if (factor > 0) figures.push_back({"banded_factor" + suffix, factor / 1e3, "us"});
-    if (solve > 0) figures.push_back({"banded_solve" + suffix, solve / 1e3, "us"});
+  for (const auto& [args, suffix] :
+       {std::pair{"102/10", "_k102_n10_us"}, std::pair{"200/17", "_k200_n17_us"}}) {
+    const double factor = time_ns(std::string("BM_BandedFactor/") + args);
+    const double solve = time_ns(std::string("BM_BandedSolve/") + args);
+    if (factor > 0) figures.push_back({std::string("banded_factor") + suffix, factor / 1e3, "us"});
+    if (solve > 0) figures.push_back({std::string("banded_solve") + suffix, solve / 1e3, "us"});
   }
   if (time_ns("BM_Retime200x17") > 0)
     figures.push_back({"retime_ms", time_ns("BM_Retime200x17") / 1e6, "ms"});

@@ -341,8 +341,9 @@ Evaluator::Evaluator(const Problem& problem, const Evaluator* parent) : problem_
   if (parent != nullptr) {
     rigid_c_B_ = parent->rigid_c_B_;
   } else {
-    // From sample F − 2 on (earlier ones enter no evaluated term); a sample whose non-optimised
-    // joints are those of the sample before (the idle arm at rest) takes its centres.
+    // From the first free sample on (clearance is evaluated there only); a sample whose
+    // non-optimised joints are those of the sample before (the idle arm at rest) takes its
+    // centres.
     const int K = problem_.K();
     auto table = std::make_shared<std::vector<Vector3d>>(S * K, Vector3d::Zero());
     std::vector<int> kept_joints;
@@ -350,7 +351,7 @@ Evaluator::Evaluator(const Problem& problem, const Evaluator* parent) : problem_
       if (column_of_z_[d] < 0) kept_joints.push_back(d);
     }
     std::vector<core::SE3> X(rigid_bodies.size());
-    const int start = std::max(0, problem_.fixed_prefix - 2);
+    const int start = problem_.fixed_prefix;
     for (int k = start; k < K && !rigid_bodies.empty(); ++k) {
       const Eigen::VectorXd& z = problem_.z_init[k];
       Vector3d* row = table->data() + static_cast<std::size_t>(k) * S;
