@@ -162,6 +162,8 @@ void AddRecover(CLI::App& app) {
     std::vector<std::string> solid_classes = perception::RecoverOptions{}.solid_classes;
     perception::StereoOptions stereo;
     bool built_in = false;
+    double depth_step = perception::RecoverOptions{}.depth_step;
+    bool no_resting = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("DIR", o->dir, "Demonstration folder")->required();
@@ -182,6 +184,11 @@ void AddRecover(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--built-in-stereo", o->built_in,
                 "Use the built-in stereo even when the folder has disparity/");
+  cmd->add_option("--depth-step", o->depth_step,
+                  "Disparity step [px] taken as a depth discontinuity: no points near it; 0: off")
+      ->capture_default_str();
+  cmd->add_flag("--no-resting", o->no_resting,
+                "Fit every frame on its own (no pooled pose while the object rests)");
   cmd->callback([o] {
     const perception::Demonstration demo = perception::OpenDemonstration(o->dir);
     perception::RecoverOptions options;
@@ -195,6 +202,8 @@ void AddRecover(CLI::App& app) {
       if (!c.empty()) options.solid_classes.push_back(c);
     }
     options.use_imported_disparity = !o->built_in;
+    options.depth_step = o->depth_step;
+    options.resting_contact = !o->no_resting;
     const perception::Recovery r = perception::Recover(demo, options);
     perception::SaveTrack(o->out, r.track);
     int measured = 0;
@@ -208,6 +217,10 @@ void AddRecover(CLI::App& app) {
       std::printf("  entity %-10s %-7s at (%.3f, %.3f, %.3f) m, size %.3f x %.3f x %.3f m\n",
                   e.id.c_str(), e.class_name.c_str(), p.x(), p.y(), p.z(), e.size.x(), e.size.y(),
                   e.size.z());
+    }
+    for (const perception::RestingSpan& rest : r.resting) {
+      std::printf("  at rest %.2f-%.2f s (%d frames pooled)%s\n", rest.begin, rest.end, rest.frames,
+                  rest.support.empty() ? "" : (", on " + rest.support).c_str());
     }
     if (r.transport) {
       std::printf("  rigid transport %.2f-%.2f s\n", r.transport->first, r.transport->second);

@@ -153,18 +153,45 @@ class DepthSource {
   cv::Mat left_, right_;
 };
 
+// The pixels of `d` within `margin` px of a step of more than `step` px between two adjacent
+// valid disparities. Block matching carries the nearer side's disparity a few pixels across a
+// depth discontinuity: inside a cup's mask the near rim's onto the interior seen above it, which
+// puts points in the air over the rim (they leaned the fitted cups toward the camera).
+cv::Mat DepthSteps(const cv::Mat& d, double step, int margin) {
+  cv::Mat steps = cv::Mat::zeros(d.size(), CV_8U);
+  if (step <= 0) return steps;
+  const auto Jump = [&](float a, float b) {
+    return DisparityMap::Valid(a) && DisparityMap::Valid(b) && std::abs(a - b) > step;
+  };
+  for (int v = 0; v < d.rows; ++v) {
+    const float* row = d.ptr<float>(v);
+    const float* below = v + 1 < d.rows ? d.ptr<float>(v + 1) : nullptr;
+    std::uint8_t* s = steps.ptr<std::uint8_t>(v);
+    std::uint8_t* s_below = below ? steps.ptr<std::uint8_t>(v + 1) : nullptr;
+    for (int u = 0; u < d.cols; ++u) {
+      if (u + 1 < d.cols && Jump(row[u], row[u + 1])) s[u] = s[u + 1] = 255;
+      if (below && Jump(row[u], below[u])) s[u] = s_below[u] = 255;
+    }
+  }
+  if (margin > 0) cv::dilate(steps, steps, Disc(margin));
+  return steps;
+}
+
 // World points of the mask's pixels inside `roi` that have a valid disparity in `d` (the
-// disparity over `roi`), every `stride`-th pixel along both axes.
+// disparity over `roi`) away from its steps (DepthSteps), every `stride`-th pixel along both
+// axes.
 std::vector<Vector3d> CloudFromDisparity(const cv::Mat& mask, const cv::Mat& d, const cv::Rect& roi,
                                          const core::SE3& X_WC, const StereoCalibration& c,
-                                         int stride = 1) {
+                                         const RecoverOptions& o, int stride = 1) {
   std::vector<Vector3d> points;
   const double fb = c.fx * c.baseline;
+  const cv::Mat steps = DepthSteps(d, o.depth_step, o.depth_step_margin);
   for (int v = 0; v < roi.height; v += stride) {
     const std::uint8_t* m = mask.ptr<std::uint8_t>(roi.y + v) + roi.x;
     const float* dv = d.ptr<float>(v);
+    const std::uint8_t* near_step = steps.ptr<std::uint8_t>(v);
     for (int u = 0; u < roi.width; u += stride) {
-      if (m[u] == 0 || !DisparityMap::Valid(dv[u])) continue;
+      if (m[u] == 0 || !DisparityMap::Valid(dv[u]) || near_step[u]) continue;
       points.push_back(X_WC * c.Unproject(roi.x + u, roi.y + v, fb / dv[u]));
     }
   }
@@ -174,13 +201,13 @@ std::vector<Vector3d> CloudFromDisparity(const cv::Mat& mask, const cv::Mat& d, 
 // World points of the mask's pixels that have a valid disparity.
 std::vector<Vector3d> Cloud(const cv::Mat& mask, int frame, const core::SE3& X_WC,
                             const StereoCalibration& c, DepthSource& depth, double* seconds,
-                            int stride = 1) {
+                            const RecoverOptions& o, int stride = 1) {
   const cv::Rect roi = cv::boundingRect(mask);
   if (roi.empty()) return {};
   const auto start = Clock::now();
   const cv::Mat d = depth.Disparity(frame, roi);
   *seconds += Seconds(start);
-  return CloudFromDisparity(mask, d, roi, X_WC, c, stride);
+  return CloudFromDisparity(mask, d, roi, X_WC, c, o, stride);
 }
 
 double Median(std::vector<double> v) {
@@ -339,6 +366,8 @@ constexpr double kSolidWeight = 16;
 struct Solid {
   core::SE3 X_EW;                    // world to the entity's box frame
   Vector3d half = Vector3d::Zero();  // half extents
+  std::string id;                    // the entity's
+  std::optional<double> top;         // [m] the height of its top, when horizontal (a table)
   // How deep a world point lies inside the box (≤ 0: outside).
   double Depth(const Vector3d& p_W) const {
     const Vector3d q = X_EW * p_W;
@@ -724,6 +753,21 @@ std::vector<Pose> ColdStarts(const ObjectShape& s, const std::vector<Vector3d>& 
 }
 
 // Points spread over the primitive's outer surface, in the object frame (its silhouette).
+// A hollow cylinder's pose shifted by its wall thickness toward and away from the camera
+// (perpendicular to its axis); none for other shapes.
+std::vector<Pose> WallShifted(const ObjectShape& s, const Pose& p, const Vector3d& camera) {
+  if (s.kind != ObjectShape::Kind::kCylinder || s.inner_radius <= 0) return {};
+  const Vector3d axis = p.R.col(2);
+  Vector3d toward = camera - p.centre;
+  toward -= toward.dot(axis) * axis;
+  if (toward.norm() < 1e-6) return {};
+  const Vector3d shift = (s.size[0] - s.inner_radius) * toward.normalized();
+  Pose nearer = p, farther = p;
+  nearer.centre += shift;
+  farther.centre -= shift;
+  return {nearer, farther};
+}
+
 std::vector<Vector3d> SurfaceSamples(const ObjectShape& s) {
   std::vector<Vector3d> out;
   if (s.kind == ObjectShape::Kind::kCylinder) {
@@ -1020,7 +1064,7 @@ TrackEntity FitEntity(const std::string& id, const std::vector<Vector3d>& all_po
 // plate (a board) is its fitted box.
 Solid SolidOf(const TrackEntity& e, const std::vector<Vector3d>& points) {
   const Matrix3d R = e.pose.rotation().matrix();
-  if (std::abs(R(2, 2)) < 0.99) return {e.pose.Inverse(), 0.5 * e.size};
+  if (std::abs(R(2, 2)) < 0.99) return {e.pose.Inverse(), 0.5 * e.size, e.id, std::nullopt};
   const core::SE3 X_EW = e.pose.Inverse();
   const double top = e.pose.translation().z() + 0.5 * e.size.z();
   std::vector<double> heights;
@@ -1035,7 +1079,108 @@ Solid SolidOf(const TrackEntity& e, const std::vector<Vector3d>& points) {
   Vector3d centre = e.pose.translation();
   centre.z() = 0.5 * surface;
   return {core::SE3(e.pose.rotation(), centre).Inverse(),
-          Vector3d(0.5 * e.size.x(), 0.5 * e.size.y(), 0.5 * std::max(surface, 0.0))};
+          Vector3d(0.5 * e.size.x(), 0.5 * e.size.y(), 0.5 * std::max(surface, 0.0)), e.id,
+          surface};
+}
+
+// --- resting contact --------------------------------------------------------------------------
+
+// A resting object whose pose (the object turned onto its nearest face) puts its lowest outline
+// sample within kSupportGap of a solid's horizontal top stands on it.
+constexpr double kSupportGap = 0.02;  // [m]
+// A box whose nearest face down is tilted more than this, or a cylinder neither this near
+// upright nor this near lying, leans on something: it is not set on a support.
+constexpr double kRestingTilt = 0.5;  // [rad]
+constexpr int kMinRestingFrames = 3;  // measured frames to pool, at least
+
+// The rotation nearest to R in which the object rests on a horizontal surface: a box on the
+// face whose normal points most downward, a cylinder upright (either end down) or on its side.
+std::optional<Matrix3d> RestingRotation(const ObjectShape& s, const Matrix3d& R) {
+  auto Turned = [&](const Vector3d& from, const Vector3d& to) -> Matrix3d {
+    return Eigen::Quaterniond::FromTwoVectors(from, to).toRotationMatrix() * R;
+  };
+  const Vector3d down = -Vector3d::UnitZ();
+  if (s.kind == ObjectShape::Kind::kBox) {
+    Vector3d face = R.col(0);
+    for (int c = 0; c < 3; ++c) {
+      for (const double sign : {1.0, -1.0}) {
+        if ((sign * R.col(c)).dot(down) > face.dot(down)) face = sign * R.col(c);
+      }
+    }
+    if (std::acos(std::min(1.0, face.dot(down))) > kRestingTilt) return std::nullopt;
+    return Turned(face, down);
+  }
+  const Vector3d a = R.col(2);
+  const double tilt = std::acos(std::min(1.0, std::abs(a.z())));
+  if (tilt <= kRestingTilt) return Turned(a, a.z() >= 0 ? Vector3d(-down) : down);
+  if (M_PI / 2 - tilt <= kRestingTilt) {
+    return Turned(a, Vector3d(a.x(), a.y(), 0).normalized());
+  }
+  return std::nullopt;
+}
+
+struct RestingFit {
+  Pose pose;
+  std::string support;  // the solid it stands on; empty: none
+};
+
+// One pose for the frames in which the object rests: the median of their fitted positions and
+// the mean of their rotations (a cylinder's axes sign-aligned, a box's rotations turned by the
+// symmetry nearest to the middle frame's); then, when it lies on a solid's horizontal top, and
+// not inside the footprint of another (upright) entity — a basket or tray on the table: its
+// floor is the support — set on that top, turned onto its nearest face, its lowest outline
+// sample on the top.
+RestingFit FitResting(const ObjectShape& shape, const std::vector<Pose>& poses,
+                      const std::vector<Solid>& solids, const std::vector<TrackEntity>& entities,
+                      const std::vector<Vector3d>& outline_samples) {
+  std::vector<double> xs, ys, zs;
+  for (const Pose& p : poses) {
+    xs.push_back(p.centre.x());
+    ys.push_back(p.centre.y());
+    zs.push_back(p.centre.z());
+  }
+  RestingFit out;
+  out.pose.centre = Vector3d(Median(xs), Median(ys), Median(zs));
+  const Matrix3d& middle = poses[poses.size() / 2].R;
+  if (shape.kind == ObjectShape::Kind::kCylinder) {
+    Vector3d axis = Vector3d::Zero();
+    for (const Pose& p : poses) {
+      axis += p.R.col(2).dot(middle.col(2)) < 0 ? Vector3d(-p.R.col(2)) : Vector3d(p.R.col(2));
+    }
+    out.pose.R = RotationFromZ(axis.normalized());
+  } else {
+    const Eigen::Quaterniond q0(middle);
+    Eigen::Vector4d sum = Eigen::Vector4d::Zero();
+    for (const Pose& p : poses) {
+      Eigen::Quaterniond q(NearestSymmetric(p.R, middle));
+      if (q.coeffs().dot(q0.coeffs()) < 0) q.coeffs() = -q.coeffs();
+      sum += q.coeffs();
+    }
+    out.pose.R = Eigen::Quaterniond(sum.normalized()).toRotationMatrix();
+  }
+  const std::optional<Matrix3d> R = RestingRotation(shape, out.pose.R);
+  if (!R) return out;
+  for (const TrackEntity& e : entities) {
+    const bool solid =
+        std::any_of(solids.begin(), solids.end(), [&](const Solid& s) { return s.id == e.id; });
+    if (solid || std::abs(e.pose.rotation().matrix()(2, 2)) < 0.99) continue;
+    const Vector3d q = e.pose.Inverse() * out.pose.centre;
+    if (std::abs(q.x()) <= 0.5 * e.size.x() && std::abs(q.y()) <= 0.5 * e.size.y()) return out;
+  }
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const Vector3d& sample : outline_samples) {
+    lowest = std::min(lowest, (*R * sample + out.pose.centre).z());
+  }
+  for (const Solid& solid : solids) {
+    if (!solid.top || std::abs(lowest - *solid.top) > kSupportGap) continue;
+    const Vector3d q = solid.X_EW * out.pose.centre;
+    if (std::abs(q.x()) > solid.half.x() || std::abs(q.y()) > solid.half.y()) continue;
+    out.pose.centre.z() += *solid.top - lowest;
+    out.pose.R = *R;
+    out.support = solid.id;
+    break;
+  }
+  return out;
 }
 
 }  // namespace
@@ -1043,6 +1188,10 @@ Solid SolidOf(const TrackEntity& e, const std::vector<Vector3d>& points) {
 Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   CheckStereoOptions(o.stereo);
   SAKI_THROW_UNLESS(!o.object_id.empty(), "recover: no object id given");
+  SAKI_THROW_UNLESS(std::isfinite(o.depth_step) && o.depth_step >= 0 && o.depth_step_margin >= 0,
+                    core::Format("recover: depth_step must be >= 0 px (found %g) and "
+                                 "depth_step_margin >= 0 px (found %d)",
+                                 o.depth_step, o.depth_step_margin));
   SAKI_THROW_UNLESS(
       o.shape.size.allFinite() &&
           (o.shape.kind == ObjectShape::Kind::kBox
@@ -1093,7 +1242,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
       cv::erode(mask, mask, Disc(o.mask_erosion));
       const CameraPose& pose = demo.poses[static_cast<std::size_t>(k)];
       const std::vector<Vector3d> cloud =
-          Cloud(mask, demo.frames[k], pose.X_WC, cal, depth, &out.depth_seconds, /*stride=*/2);
+          Cloud(mask, demo.frames[k], pose.X_WC, cal, depth, &out.depth_seconds, o, /*stride=*/2);
       pooled.insert(pooled.end(), cloud.begin(), cloud.end());
       camera += pose.X_WC.translation();
       ++used;
@@ -1180,7 +1329,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
       view.disparity = depth.Disparity(frame, view.roi, SearchRange(last_disparity));
       out.depth_seconds += Seconds(depth_start);
       std::vector<Vector3d> points = RemoveOutliers(
-          CloudFromDisparity(mask, view.disparity, view.roi, pose.X_WC, cal), camera, extent);
+          CloudFromDisparity(mask, view.disparity, view.roi, pose.X_WC, cal, o), camera, extent);
       report.points = static_cast<int>(points.size());
       if (report.points < o.min_points) {
         report.why_not = core::Format("%d points with depth", report.points);
@@ -1192,21 +1341,24 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
         const bool recent = last && gap < 0.25;
         const double prior_turn = kPriorTurn + kPriorTurnRate * gap;
         if (last && gap < 1.0) fit.SetRotationPrior(last->R, prior_turn);
-        // From the previous estimate when it is recent, and always from cold starts too (a
-        // warm start can sit in a close-fitting wrong minimum: a ring shifted by its wall, or
-        // a fit gone wrong in the frame before). Of the fits whose silhouette the surroundings
-        // allow, the lowest robust cost wins.
-        // The outline for boxes only: a cylinder's curved surface pins its pose from the points
-        // alone, and with the outline the cups' axes leaned 6-11 degrees after the pour (which
-        // then no longer read as one); a box's flat faces do not (docs/perception.md, step 4).
-        std::optional<Outline> outline;
-        if (o.shape.kind == ObjectShape::Kind::kBox) {
-          outline = MakeOutline(outline_samples, view, raw_mask, hand, points, cal);
-          fit.SetOutline(&*outline);
-        }
+        // From the previous estimate when it is recent (for a ring or a cup also shifted by its
+        // wall toward and away from the camera: a warm start can sit in the close-fitting
+        // minimum one wall off, and a fast turn, a pour, takes it there), and always from cold
+        // starts too (a fit gone wrong in the frame before). The points and the outline decide:
+        // the outline pins what the visible surface alone leaves loose (a box's 5 cm side from
+        // its 4 cm side; a cylinder held with only its top band seen leans; docs/perception.md,
+        // step 4). Of the fits whose silhouette the surroundings allow, the lowest robust cost
+        // wins.
+        Outline outline = MakeOutline(outline_samples, view, raw_mask, hand, points, cal);
+        fit.SetOutline(&outline);
         if (!solids.empty()) fit.SetSolids(&solids, &outline_samples);
         std::vector<FitResult> fits;
-        if (recent) fits.push_back(fit.Run(*last));
+        if (recent) {
+          fits.push_back(fit.Run(*last));
+          for (const Pose& shifted : WallShifted(o.shape, *last, camera)) {
+            fits.push_back(fit.Run(shifted));
+          }
+        }
         for (const Pose& cold : ColdStarts(o.shape, fit_points, camera))
           fits.push_back(fit.Run(cold));
         std::vector<double> contradiction;
@@ -1230,7 +1382,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
           const std::vector<Vector3d> inliers = fit.Inliers(initial.pose);
           if (static_cast<int>(inliers.size()) >= o.min_points) {
             ShapeFit refit(o.shape, inliers);
-            if (outline) refit.SetOutline(&*outline);
+            refit.SetOutline(&outline);
             if (!solids.empty()) refit.SetSolids(&solids, &outline_samples);
             if (last && gap < 1.0) refit.SetRotationPrior(last->R, prior_turn);
             refined = refit.Run(initial.pose);
@@ -1295,6 +1447,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   SAKI_THROW_UNLESS(
       any_mask, (demo.dir / "masks" / o.object_id).string() + ": no frame has a non-empty mask");
   // --- the track-level choice among each frame's candidates (ConsistentPath)
+  std::vector<Pose> chosen_pose(frames.size());
   {
     std::vector<double> times;
     for (const TrackFrame& f : frames) times.push_back(f.t);
@@ -1306,6 +1459,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
         continue;
       }
       const Pose& p = frame_candidates[k][static_cast<std::size_t>(chosen[k])].pose;
+      chosen_pose[k] = p;
       TrackFrame& tf = frames[k];
       if (o.shape.kind == ObjectShape::Kind::kCylinder) {
         tf.rotation = RotationObserved::kAxis;
@@ -1411,6 +1565,67 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
         }
       }
       k = end + 1;
+    }
+  }
+  // --- resting contact: until the hand first touches the object, and after it has let go for
+  // good, the object does not move. The measured frames there (up to the first one kMovedDistance
+  // from where it rests: the median of the first 0.2 s, or of the last) get one pose, their fits'
+  // mean, standing on a solid's top when it lies on one (FitResting).
+  if (o.resting_contact) {
+    const std::size_t n = frames.size();
+    auto RestsAt = [&](const std::vector<std::size_t>& order) {
+      // The measured frames of `order` (in time from the rest outward) up to the first that moved.
+      std::vector<double> xs, ys, zs;
+      std::optional<double> t0;
+      for (const std::size_t k : order) {
+        if (!frames[k].measured) continue;
+        if (!t0) t0 = frames[k].t;
+        if (std::abs(frames[k].t - *t0) > 0.2) break;
+        xs.push_back(frames[k].position.x());
+        ys.push_back(frames[k].position.y());
+        zs.push_back(frames[k].position.z());
+      }
+      std::vector<std::size_t> span;
+      if (xs.empty()) return span;
+      const Vector3d rest(Median(xs), Median(ys), Median(zs));
+      for (const std::size_t k : order) {
+        if (!frames[k].measured) continue;
+        if ((frames[k].position - rest).norm() >= kMovedDistance) break;
+        span.push_back(k);
+      }
+      return span;
+    };
+    // Before the first touch, and after the last one.
+    std::vector<std::size_t> before, after;
+    std::size_t first_touch = n, last_touch = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!in_contact[k]) continue;
+      first_touch = std::min(first_touch, k);
+      last_touch = k + 1;
+    }
+    for (std::size_t k = 0; k < first_touch; ++k) before.push_back(k);
+    for (std::size_t k = n; k-- > last_touch;) after.push_back(k);
+    std::vector<std::size_t> spans[2] = {RestsAt(before), RestsAt(after)};
+    std::reverse(spans[1].begin(), spans[1].end());
+    // Never touched and never moved: one span.
+    if (!spans[0].empty() && !spans[1].empty() && spans[1].front() <= spans[0].back()) {
+      spans[1].clear();
+    }
+    for (const std::vector<std::size_t>& span : spans) {
+      if (static_cast<int>(span.size()) < kMinRestingFrames) continue;
+      std::vector<Pose> poses;
+      for (const std::size_t k : span) poses.push_back(chosen_pose[k]);
+      const RestingFit rest = FitResting(o.shape, poses, solids, entities, outline_samples);
+      for (const std::size_t k : span) {
+        frames[k].position = rest.pose.centre;
+        if (frames[k].rotation == RotationObserved::kAxis) {
+          frames[k].axis = rest.pose.R.col(2);
+        } else {
+          frames[k].orientation = Eigen::Quaterniond(rest.pose.R).normalized();
+        }
+      }
+      out.resting.push_back({frames[span.front()].t, frames[span.back()].t,
+                             static_cast<int>(span.size()), rest.support});
     }
   }
   // --- smoothing: each measured frame's cylinder axis becomes the mean of the sign-aligned axes

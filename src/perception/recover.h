@@ -41,11 +41,16 @@ struct RecoverOptions {
   /// After the first measured frame the built-in stereo searches 64 disparities around the
   /// object's last disparity instead of the whole range (false: always the whole range)
   bool adaptive_search = true;
-  int mask_erosion = 2;      ///< [px] object masks shrink by this (boundary pixels mix depths)
-  int hand_margin = 5;       ///< [px] hand masks grow by this before they are removed (stereo
-                             ///< carries the nearer hand's depth a few pixels onto the object)
-  int min_points = 30;       ///< fewer surviving points: the frame is not measured
-  int max_fit_points = 400;  ///< points used by the shape fit (evenly subsampled)
+  int mask_erosion = 2;  ///< [px] object masks shrink by this (boundary pixels mix depths)
+  int hand_margin = 5;   ///< [px] hand masks grow by this before they are removed (stereo
+                         ///< carries the nearer hand's depth a few pixels onto the object)
+  /// [px] a step of more than this between adjacent disparities is a depth discontinuity:
+  /// the pixels within depth_step_margin of it give no points (block matching carries the
+  /// nearer side's depth across it). 0: no such filter.
+  double depth_step = 1.0;
+  int depth_step_margin = 3;  ///< [px]
+  int min_points = 30;        ///< fewer surviving points: the frame is not measured
+  int max_fit_points = 400;   ///< points used by the shape fit (evenly subsampled)
   /// [m] a fit whose robust RMS distance to the shape exceeds this is rejected (not measured)
   double max_fit_rms = 0.012;
   /// A frame whose points with depth cover less than this fraction of the object's largest
@@ -61,6 +66,18 @@ struct RecoverOptions {
   /// object goes inside. "board" is not a default: measured on the wiping recordings it moved
   /// one seed's eraser from 20 to 32 degrees (docs/perception.md, step 4).
   std::vector<std::string> solid_classes = {"table"};
+  /// Until the hand first touches the object, and after it has let go for good, the object
+  /// rests: those frames get one pose, the mean of their fits, and an object that then lies
+  /// within 2 cm of a solid entity's horizontal top stands on it (docs/perception.md, step 9).
+  /// false: every frame keeps its own fit.
+  bool resting_contact = true;
+};
+
+/// An interval in which the object rests (RecoverOptions::resting_contact).
+struct RestingSpan {
+  double begin = 0, end = 0;  ///< [s] its first and last measured frame
+  int frames = 0;             ///< measured frames whose points were pooled
+  std::string support;        ///< the solid entity it stands on; empty: none found
 };
 
 /// What happened in one frame.
@@ -81,7 +98,8 @@ struct Recovery {
   /// kMovedDistance (1 cm) in the hand to the last frame before the hand lets go (hand masks
   /// needed for the end; without them, to the last measured frame).
   std::optional<std::pair<double, double>> transport;
-  double read_seconds = 0;   ///< wall time waiting for image files to decode
+  std::vector<RestingSpan> resting;  ///< before the pick-up and after the release, when found
+  double read_seconds = 0;           ///< wall time waiting for image files to decode
   double depth_seconds = 0;  ///< wall time in stereo matching (or reading imported disparity)
   double fit_seconds = 0;    ///< wall time in everything else (masks, clouds, fits, entities)
 };
