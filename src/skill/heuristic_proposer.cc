@@ -1,6 +1,7 @@
 #include "skill/heuristic_proposer.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -155,6 +156,10 @@ std::string Seconds(double t) {
   return buf;
 }
 
+constexpr const char* kWipingContact = "felt";  // the eraser's contact face (object model)
+// A run of frames is turned when that brings the contact face this much nearer the surface.
+constexpr double kHalfTurnMargin = 0.01;  // [m]
+
 }  // namespace
 
 std::vector<std::string> HeuristicTasks() {
@@ -227,7 +232,7 @@ Proposal ProposeHeuristic(const ObjectTrack& track, const std::string& task,
     if (!t_interaction) Fail(task, "the object never comes over the " + destination.class_name);
     search_stop_from = NearestSample(t, *t_interaction);
   } else if (task == "wiping") {
-    const ContactFace& face = model.contact("felt");
+    const ContactFace& face = model.contact(kWipingContact);
     const Vector3d normal = destination.pose.rotation().matrix().col(2);
     const Vector3d surface = destination.pose * Vector3d(0, 0, 0.5 * destination.size.z());
     std::vector<double> gap(n, 1.0);
@@ -486,6 +491,83 @@ Proposal ProposeHeuristic(const ObjectTrack& track, const std::string& task,
            std::to_string(cps.size()) + " control points";
   p.notes = notes;
   return p;
+}
+
+}  // namespace saki::skill
+
+namespace saki::skill {
+
+perception::ObjectTrack TurnContactFaceToDestination(
+    const perception::ObjectTrack& track, const std::string& task,
+    const std::map<std::string, ObjectModel>& objects, std::string* notes) {
+  if (task != "wiping") return track;
+  const TaskSpec& spec = SpecOf(task);
+  const auto model_it = objects.find(spec.object_class);
+  if (model_it == objects.end() || track.object_class != spec.object_class) return track;
+  const ObjectModel& model = model_it->second;
+  if (model.shape != ShapeKind::kBox) return track;
+  const bool has_destination =
+      std::any_of(track.entities.begin(), track.entities.end(), [&](const TrackEntity& e) {
+        return std::find(spec.destination_classes.begin(), spec.destination_classes.end(),
+                         e.class_name) != spec.destination_classes.end();
+      });
+  if (!has_destination) return track;  // the proposer says what is missing
+  const Vector3d c_O = model.contact(kWipingContact).X_OC.translation();
+  const TrackEntity& destination = Destination(track, spec);
+  const Vector3d normal = destination.pose.rotation().matrix().col(2);
+  const Vector3d surface = destination.pose * Vector3d(0, 0, 0.5 * destination.size.z());
+  // The contact point's distance from the surface plane with the object at rotation R.
+  auto Gap = [&](const perception::TrackFrame& f, const Eigen::Matrix3d& R) {
+    return std::abs(normal.dot(f.position + R * c_O - surface));
+  };
+  // The two half turns that move the face to the opposite side (about the object's axes across
+  // the face's normal); they differ by a half turn about the normal.
+  const Vector3d n_O = model.contact(kWipingContact).X_OC.rotation().matrix().col(2);
+  const Vector3d across = n_O.unitOrthogonal();
+  const std::array<Eigen::Matrix3d, 2> flips = {
+      Eigen::AngleAxisd(M_PI, across).toRotationMatrix(),
+      Eigen::AngleAxisd(M_PI, n_O.cross(across)).toRotationMatrix()};
+  perception::ObjectTrack out = track;
+  std::optional<Eigen::Matrix3d> before;  // the last orientation before the run
+  for (std::size_t k = 0; k < out.frames.size();) {
+    if (!out.frames[k].orientation) {
+      ++k;
+      continue;
+    }
+    std::size_t end = k;
+    while (end < out.frames.size() && out.frames[end].orientation) ++end;
+    double kept = 1e9, turned = 1e9;
+    for (std::size_t j = k; j < end; ++j) {
+      const Eigen::Matrix3d R = out.frames[j].orientation->toRotationMatrix();
+      kept = std::min(kept, Gap(out.frames[j], R));
+      turned = std::min(turned, Gap(out.frames[j], R * flips[0]));
+    }
+    if (turned <= kBoardApproachDistance && turned + kHalfTurnMargin < kept) {
+      // The half turn whose first frame lies nearer the orientation before the run.
+      const Eigen::Matrix3d first = out.frames[k].orientation->toRotationMatrix();
+      const Eigen::Matrix3d* flip = &flips[0];
+      if (before && Eigen::AngleAxisd(before->transpose() * first * flips[1]).angle() <
+                        Eigen::AngleAxisd(before->transpose() * first * flips[0]).angle()) {
+        flip = &flips[1];
+      }
+      for (std::size_t j = k; j < end; ++j) {
+        out.frames[j].orientation =
+            Eigen::Quaterniond(out.frames[j].orientation->toRotationMatrix() * *flip).normalized();
+        if (out.frames[j].axis) out.frames[j].axis = *out.frames[j].orientation * Vector3d::UnitZ();
+      }
+      if (notes) {
+        char buf[160];
+        std::snprintf(buf, sizeof(buf),
+                      "%sframes %.3f-%.3f s turned by a half turn (the %s face toward the %s)",
+                      notes->empty() ? "" : "; ", out.frames[k].t, out.frames[end - 1].t,
+                      kWipingContact, destination.class_name.c_str());
+        *notes += buf;
+      }
+    }
+    before = out.frames[end - 1].orientation->toRotationMatrix();
+    k = end;
+  }
+  return out;
 }
 
 }  // namespace saki::skill

@@ -27,4 +27,16 @@ std::vector<std::string> HeuristicTasks();
 Proposal ProposeHeuristic(const perception::ObjectTrack& track, const std::string& task,
                           const std::map<std::string, ObjectModel>& objects);
 
+/// A box's half turns are not observable from its shape (docs/perception.md, step 10): across a
+/// stretch where the object was not seen, the recovery's choice between a turn and its mirror is
+/// a guess, and for a wiping eraser the guess can put the felt face on the side away from the
+/// board. For the wiping task, each run of frames with an orientation (between frames without
+/// one) is turned by the half turn that moves the felt to the opposite face when that brings it
+/// within kBoardApproachDistance of the board and 1 cm nearer than it was (of the two such half
+/// turns, the one nearer the orientation before the run). Other tasks: the track unchanged.
+/// Each turned run is described in `notes` (appended). Prepare applies it before proposing.
+perception::ObjectTrack TurnContactFaceToDestination(
+    const perception::ObjectTrack& track, const std::string& task,
+    const std::map<std::string, ObjectModel>& objects, std::string* notes = nullptr);
+
 }  // namespace saki::skill

@@ -224,11 +224,14 @@ SkillAsset Assemble(const perception::ObjectTrack& track, const Proposal& p, con
 
 }  // namespace
 
-Preparation Prepare(const perception::ObjectTrack& track, const PrepareOptions& options) {
+Preparation Prepare(const perception::ObjectTrack& input, const PrepareOptions& options) {
   {
-    std::vector<core::json::Problem> problems = perception::CheckTrack(track);
+    std::vector<core::json::Problem> problems = perception::CheckTrack(input);
     if (!problems.empty()) Unusable("track", problems);
   }
+  std::string turned;
+  const perception::ObjectTrack track =
+      TurnContactFaceToDestination(input, options.task, options.objects, &turned);
   const bool is_cmd = options.proposer.rfind("cmd:", 0) == 0;
   Proposal proposal;
   std::string command;
@@ -294,6 +297,9 @@ Preparation Prepare(const perception::ObjectTrack& track, const PrepareOptions& 
   result.proposal = proposal;
   result.candidate = checked->candidate;
   result.asset = Assemble(track, proposal, *checked, ObjectFor(proposal, options), options);
+  if (!turned.empty()) {
+    result.asset.notes += (result.asset.notes.empty() ? "track: " : "; track: ") + turned;
+  }
   return result;
 }
 
