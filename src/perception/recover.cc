@@ -1484,13 +1484,21 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
     std::vector<double> steps;
     for (std::size_t k = 1; k < frames.size(); ++k) steps.push_back(frames[k].t - frames[k - 1].t);
     const double kWindow = std::max(0.25, 2.5 * Median(steps));
-    auto deviation = [&](std::size_t k) {
+    // The frame's deviation from the measured frames within kWindow on one side (side < 0:
+    // before it, > 0: after it) or on both (0), in units of the tolerances; none with fewer
+    // than two such frames.
+    auto deviation_from = [&](std::size_t k, int side) -> std::optional<double> {
       double st = 0, n = 0;
       Vector3d sp = Vector3d::Zero(), spt = Vector3d::Zero(), axis = Vector3d::Zero();
       double stt = 0;
+      std::vector<double> turns;  // a box's: to each neighbour's rotation
+      const std::optional<Matrix3d> Rk =
+          frames[k].orientation ? std::optional(frames[k].orientation->toRotationMatrix())
+                                : std::nullopt;
       for (std::size_t j = 0; j < frames.size(); ++j) {
         const double dt = frames[j].t - frames[k].t;
         if (j == k || !frames[j].measured || std::abs(dt) > kWindow) continue;
+        if ((side < 0 && dt > 0) || (side > 0 && dt < 0)) continue;
         n += 1;
         st += dt;
         stt += dt * dt;
@@ -1500,31 +1508,35 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
           axis += frames[j].axis->dot(*frames[k].axis) < 0 ? Vector3d(-*frames[j].axis)
                                                            : *frames[j].axis;
         }
+        if (Rk && frames[j].orientation) {
+          turns.push_back(SymmetricAngle(frames[j].orientation->toRotationMatrix(), *Rk));
+        }
       }
-      if (n < 2) return 1.5;  // an isolated fit amid rejected frames is not trusted
+      if (n < 2) return std::nullopt;
       // p(dt) = a + b dt fitted to the neighbours; the prediction at dt = 0 is a.
       const double det = n * stt - st * st;
       const Vector3d predicted =
           det > 1e-12 ? Vector3d((stt * sp - st * spt) / det) : Vector3d(sp / n);
       double score = (frames[k].position - predicted).norm() / kJump;
-      if (frames[k].orientation) {
-        // A box: the median turn to the neighbours' rotations (each up to the box's symmetries).
-        std::vector<double> turns;
-        const Matrix3d Rk = frames[k].orientation->toRotationMatrix();
-        for (std::size_t j = 0; j < frames.size(); ++j) {
-          if (j == k || !frames[j].measured || !frames[j].orientation ||
-              std::abs(frames[j].t - frames[k].t) > kWindow)
-            continue;
-          turns.push_back(SymmetricAngle(frames[j].orientation->toRotationMatrix(), Rk));
-        }
-        if (!turns.empty()) score = std::max(score, Median(turns) / kTurn);
-      }
+      // A box: the median turn to the neighbours' rotations (each up to the box's symmetries).
+      if (!turns.empty()) score = std::max(score, Median(turns) / kTurn);
       if (frames[k].axis && axis.norm() > 1e-9) {
         const double turn =
             std::acos(std::min(1.0, std::abs(axis.normalized().dot(*frames[k].axis))));
         score = std::max(score, turn / kTurn);
       }
       return score;
+    };
+    // A frame agrees when it agrees with the frames on both sides, or with those on one side: a
+    // hand that stops an object against a board turns its path within the window, and the
+    // frames before the corner follow the path before it, those after it the path after it.
+    auto deviation = [&](std::size_t k) {
+      std::optional<double> best;
+      for (const int side : {0, -1, 1}) {
+        const std::optional<double> d = deviation_from(k, side);
+        if (d && (!best || *d < *best)) best = d;
+      }
+      return best.value_or(1.5);  // an isolated fit amid rejected frames is not trusted
     };
     for (;;) {
       std::size_t worst = frames.size();
