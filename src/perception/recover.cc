@@ -153,30 +153,6 @@ class DepthSource {
   cv::Mat left_, right_;
 };
 
-// The pixels of `d` within `margin` px of a step of more than `step` px between two adjacent
-// valid disparities. Block matching carries the nearer side's disparity a few pixels across a
-// depth discontinuity: inside a cup's mask the near rim's onto the interior seen above it, which
-// puts points in the air over the rim (they leaned the fitted cups toward the camera).
-cv::Mat DepthSteps(const cv::Mat& d, double step, int margin) {
-  cv::Mat steps = cv::Mat::zeros(d.size(), CV_8U);
-  if (step <= 0) return steps;
-  const auto Jump = [&](float a, float b) {
-    return DisparityMap::Valid(a) && DisparityMap::Valid(b) && std::abs(a - b) > step;
-  };
-  for (int v = 0; v < d.rows; ++v) {
-    const float* row = d.ptr<float>(v);
-    const float* below = v + 1 < d.rows ? d.ptr<float>(v + 1) : nullptr;
-    std::uint8_t* s = steps.ptr<std::uint8_t>(v);
-    std::uint8_t* s_below = below ? steps.ptr<std::uint8_t>(v + 1) : nullptr;
-    for (int u = 0; u < d.cols; ++u) {
-      if (u + 1 < d.cols && Jump(row[u], row[u + 1])) s[u] = s[u + 1] = 255;
-      if (below && Jump(row[u], below[u])) s[u] = s_below[u] = 255;
-    }
-  }
-  if (margin > 0) cv::dilate(steps, steps, Disc(margin));
-  return steps;
-}
-
 // World points of the mask's pixels inside `roi` that have a valid disparity in `d` (the
 // disparity over `roi`) away from its steps (DepthSteps), every `stride`-th pixel along both
 // axes.
@@ -185,7 +161,7 @@ std::vector<Vector3d> CloudFromDisparity(const cv::Mat& mask, const cv::Mat& d, 
                                          const RecoverOptions& o, int stride = 1) {
   std::vector<Vector3d> points;
   const double fb = c.fx * c.baseline;
-  const cv::Mat steps = DepthSteps(d, o.depth_step, o.depth_step_margin);
+  const cv::Mat steps = internal::DepthSteps(d, o.depth_step, o.depth_step_margin);
   for (int v = 0; v < roi.height; v += stride) {
     const std::uint8_t* m = mask.ptr<std::uint8_t>(roi.y + v) + roi.x;
     const float* dv = d.ptr<float>(v);

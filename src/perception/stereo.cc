@@ -100,6 +100,30 @@ cv::Mat DisparityInRegion(const cv::Mat& left, const cv::Mat& right, const cv::R
   return out;
 }
 
+cv::Mat DepthSteps(const cv::Mat& d, double step, int margin) {
+  cv::Mat steps = cv::Mat::zeros(d.size(), CV_8U);
+  if (step <= 0) return steps;
+  const auto Jump = [&](float a, float b) {
+    return DisparityMap::Valid(a) && DisparityMap::Valid(b) && std::abs(a - b) > step;
+  };
+  for (int v = 0; v < d.rows; ++v) {
+    const float* row = d.ptr<float>(v);
+    const float* below = v + 1 < d.rows ? d.ptr<float>(v + 1) : nullptr;
+    std::uint8_t* s = steps.ptr<std::uint8_t>(v);
+    std::uint8_t* s_below = below ? steps.ptr<std::uint8_t>(v + 1) : nullptr;
+    for (int u = 0; u < d.cols; ++u) {
+      if (u + 1 < d.cols && Jump(row[u], row[u + 1])) s[u] = s[u + 1] = 255;
+      if (below && Jump(row[u], below[u])) s[u] = s_below[u] = 255;
+    }
+  }
+  if (margin > 0) {
+    cv::dilate(
+        steps, steps,
+        cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * margin + 1, 2 * margin + 1)));
+  }
+  return steps;
+}
+
 }  // namespace internal
 
 DisparityMap ComputeDisparity(const fs::path& left, const fs::path& right,

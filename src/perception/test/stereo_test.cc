@@ -13,6 +13,7 @@
 
 #include "core/error.h"
 #include "perception/demonstration.h"
+#include "perception/stereo_internal.h"
 
 namespace saki::perception {
 namespace {
@@ -285,6 +286,41 @@ TEST(ShapeFitTest, BoxFromTwoVisibleFaces) {
       Eigen::AngleAxisd(fit.rotation().matrix().transpose() * truth.rotation().matrix()).angle();
   EXPECT_LT(angle, 0.03);
   EXPECT_LT(rms, 0.003);
+}
+
+}  // namespace
+}  // namespace saki::perception
+
+namespace saki::perception {
+namespace {
+
+// A step between adjacent disparities marks the pixels within the margin on both sides; a
+// sloped surface (a table seen obliquely: 0.3 px per pixel) and the edge of an invalid region
+// mark nothing.
+TEST(DepthStepsTest, MarksStepsNotSlopesNorInvalidPixels) {
+  const float inf = std::numeric_limits<float>::infinity();
+  cv::Mat d(40, 60, CV_32F);
+  for (int v = 0; v < d.rows; ++v) {
+    for (int u = 0; u < d.cols; ++u) {
+      d.at<float>(v, u) = u < 30 ? 40.0f + 0.3f * v : 44.0f + 0.3f * v;  // a 4 px step at u = 30
+      if (v >= 30) d.at<float>(v, u) = u < 10 ? inf : 20.0f;             // invalid beside flat
+    }
+  }
+  const cv::Mat steps = internal::DepthSteps(d, 1.0, 3);
+  ASSERT_EQ(steps.size(), d.size());
+  // Rows 0-26 hold only the step (the flat bottom band starts 3 px below row 29).
+  for (int u = 0; u < d.cols; ++u) {
+    const bool near_step = u >= 26 && u <= 33;  // the step's pixels 29 and 30, grown by 3
+    EXPECT_EQ(steps.at<std::uint8_t>(10, u) != 0, near_step) << "u = " << u;
+  }
+  // The bottom band meets the sloped band at row 29/30 (a jump of 28.7 - 20 px): marked.
+  EXPECT_NE(steps.at<std::uint8_t>(31, 40), 0);
+  // Far from any step inside the flat band, and beside the invalid pixels: not marked.
+  EXPECT_EQ(steps.at<std::uint8_t>(38, 40), 0);
+  EXPECT_EQ(steps.at<std::uint8_t>(38, 10), 0);
+  EXPECT_EQ(steps.at<std::uint8_t>(38, 11), 0);
+  // step <= 0 switches the filter off.
+  EXPECT_EQ(cv::countNonZero(internal::DepthSteps(d, 0.0, 3)), 0);
 }
 
 }  // namespace

@@ -169,6 +169,21 @@ perception::ObjectTrack CheckRecovery(const std::string& task, std::uint64_t see
   if (r.transport) {
     EXPECT_LT(r.transport->first, r.transport->second);
   }
+  // Until the hand reaches it the object rests on the table: those frames share one pose,
+  // standing on the table's top (docs/perception.md, step 9), at the true height within 3 mm.
+  EXPECT_FALSE(r.resting.empty());
+  if (!r.resting.empty()) {
+    const perception::RestingSpan& rest = r.resting.front();
+    EXPECT_EQ(rest.support, "table_0");
+    EXPECT_EQ(rest.begin, r.track.frames.front().t);
+    EXPECT_GE(rest.frames, 3);
+    const perception::TrackFrame& first = r.track.frames.front();
+    for (const perception::TrackFrame& f : r.track.frames) {
+      if (f.t > rest.end || !f.measured) continue;
+      EXPECT_EQ(f.position, first.position) << "t = " << f.t;
+    }
+    EXPECT_LT(std::abs(first.position.z() - truth.frames.front().position.z()), 0.003);
+  }
   if (!check_phases) return r.track;
   // Preparation's heuristics find the phases on the recovered (noisier, bridged) track.
   const skill::DemoTruth t = skill::GenerateDemoMotion(task, seed).truth;

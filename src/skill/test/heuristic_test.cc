@@ -142,3 +142,71 @@ TEST(HeuristicProposerTest, RefusesTracksThatDoNotShowTheTask) {
 
 }  // namespace
 }  // namespace saki::skill
+
+namespace saki::skill {
+namespace {
+
+// Where the eraser's felt face is in each frame with an orientation (the contact point).
+std::vector<Eigen::Vector3d> FeltPoints(const perception::ObjectTrack& track) {
+  const Eigen::Vector3d c_O = test::Objects().at("eraser").contact("felt").X_OC.translation();
+  std::vector<Eigen::Vector3d> points;
+  for (const perception::TrackFrame& f : track.frames) {
+    if (f.orientation) points.push_back(f.position + *f.orientation * c_O);
+  }
+  return points;
+}
+
+// A box's half turns are not observable: after a stretch the camera did not see, a recovery may
+// carry the eraser on the board with its felt facing away. The run after the gap is turned back
+// (the felt where it truly was), the run before it and a track that needs nothing stay as they
+// are, and other tasks are never touched.
+TEST(TurnContactFaceTest, TurnsARunWhoseFeltFacesAwayFromTheBoard) {
+  for (std::uint64_t seed = 0; seed < 5; ++seed) {
+    Demo demo = GenerateDemo("wiping", seed);
+    auto& frames = demo.track.frames;
+    // An unseen stretch 0.3 s before the contact: no orientation there.
+    std::size_t gap = 0;
+    while (frames[gap].t < *demo.truth.contact_begin - 0.3) ++gap;
+    for (std::size_t k = gap; k < gap + 5; ++k) {
+      frames[k].rotation = perception::RotationObserved::kNone;
+      frames[k].orientation.reset();
+      frames[k].axis.reset();
+    }
+    const std::vector<Eigen::Vector3d> truth = FeltPoints(demo.track);
+    std::string notes;
+    const perception::ObjectTrack same =
+        TurnContactFaceToDestination(demo.track, "wiping", test::Objects(), &notes);
+    EXPECT_TRUE(notes.empty()) << notes;
+    ASSERT_EQ(FeltPoints(same).size(), truth.size());
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+      EXPECT_LT((FeltPoints(same)[i] - truth[i]).norm(), 1e-9);
+    }
+    // The mirror guess: every frame after the gap turned half about the eraser's long axis.
+    perception::ObjectTrack mirrored = demo.track;
+    for (std::size_t k = gap + 5; k < frames.size(); ++k) {
+      auto& q = mirrored.frames[k].orientation;
+      if (q) q = *q * Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+    }
+    EXPECT_THROW(ProposeHeuristic(mirrored, "wiping", test::Objects()), Error)
+        << "seed " << seed << ": the mirrored track should not touch the board";
+    const perception::ObjectTrack turned =
+        TurnContactFaceToDestination(mirrored, "wiping", test::Objects(), &notes);
+    EXPECT_NE(notes.find("turned by a half turn"), std::string::npos) << notes;
+    const std::vector<Eigen::Vector3d> felt = FeltPoints(turned);
+    ASSERT_EQ(felt.size(), truth.size());
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+      EXPECT_LT((felt[i] - truth[i]).norm(), 1e-9) << "seed " << seed << ", frame " << i;
+    }
+    const Proposal p = ProposeHeuristic(turned, "wiping", test::Objects());
+    EXPECT_TRUE(CheckProposal(p, turned).empty());
+  }
+  const Demo can = GenerateDemo("can_disposal", 0);
+  std::string notes;
+  const perception::ObjectTrack same =
+      TurnContactFaceToDestination(can.track, "can_disposal", test::Objects(), &notes);
+  EXPECT_TRUE(notes.empty());
+  EXPECT_EQ(same.frames.size(), can.track.frames.size());
+}
+
+}  // namespace
+}  // namespace saki::skill
