@@ -8,8 +8,9 @@
 #                                     video to skill. The others (pouring): the scripted generator
 #                                     (saki demo-track --seed 1: the true motion with measurement
 #                                     noise, no perception). The pouring skill recovered from video
-#                                     succeeded in 30 of 60 closed-loop S5 trials against 41 of 60
-#                                     for the scripted one (2026-12-18, docs/perception.md);
+#                                     succeeded in 23 of 60 closed-loop S5 trials against 41 of 60
+#                                     for the scripted one (2026-12-19, docs/perception.md: the
+#                                     held cup reads high and leaning, and is set down tilted);
 #                                     FROM_VIDEO="can_disposal tape_placement wiping pouring" adds
 #                                     it. SCRIPTED=1: every track from the generator.
 #   assets/skills/<task>.skill.json   their prepared skills (saki prepare, heuristic proposer)
