@@ -1159,6 +1159,46 @@ RestingFit FitResting(const ObjectShape& shape, const std::vector<Pose>& poses,
   return out;
 }
 
+// A box whose face turned most toward a plate (a board on a wall) lies within kFlushGap of the
+// plate's surface and within kFlushTilt of parallel to it is pressed on it: it is turned flush
+// and its face set on the surface (its centre moves along the plate's normal only).
+constexpr double kFlushGap = 0.01;   // [m]
+constexpr double kFlushTilt = 0.35;  // [rad]
+
+std::optional<Pose> FlushOnPlate(const ObjectShape& s, const Pose& p,
+                                 const std::vector<TrackEntity>& entities) {
+  if (s.kind != ObjectShape::Kind::kBox) return std::nullopt;
+  for (const TrackEntity& e : entities) {
+    const Matrix3d Re = e.pose.rotation().matrix();
+    if (std::abs(Re(2, 2)) >= 0.99) continue;  // upright: not a plate
+    const Vector3d n = Re.col(2);              // the plate's face, toward the camera
+    const Vector3d surface = e.pose * Vector3d(0, 0, 0.5 * e.size.z());
+    const Vector3d q = e.pose.Inverse() * p.centre;
+    if (std::abs(q.x()) > 0.5 * e.size.x() || std::abs(q.y()) > 0.5 * e.size.y()) continue;
+    int axis = 0;
+    double sign = 1, facing = -2;
+    for (int c = 0; c < 3; ++c) {
+      for (const double sg : {1.0, -1.0}) {
+        if (-(sg * p.R.col(c)).dot(n) > facing) {
+          facing = -(sg * p.R.col(c)).dot(n);
+          axis = c;
+          sign = sg;
+        }
+      }
+    }
+    if (std::acos(std::min(1.0, facing)) > kFlushTilt) continue;
+    const Vector3d f = sign * p.R.col(axis);
+    const double half = 0.5 * s.size[axis];
+    const Vector3d face = p.centre + half * f;
+    if (std::abs(n.dot(face - surface)) > kFlushGap) continue;
+    Pose flush;
+    flush.R = Eigen::Quaterniond::FromTwoVectors(f, -n).toRotationMatrix() * p.R;
+    flush.centre = face - n * n.dot(face - surface) + half * n;
+    return flush;
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
@@ -1622,6 +1662,20 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
       }
       out.resting.push_back({frames[span.front()].t, frames[span.back()].t,
                              static_cast<int>(span.size()), rest.support});
+    }
+  }
+  // --- pressed on a plate (FlushOnPlate): a pressed eraser's fits lean 3-7 degrees out of the
+  // board's plane (mostly under the hand), the board as a solid made it worse
+  if (o.flush_on_plates) {
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      if (!frames[k].measured || !frames[k].orientation) continue;
+      Pose p;
+      p.centre = frames[k].position;
+      p.R = frames[k].orientation->toRotationMatrix();
+      if (const std::optional<Pose> flush = FlushOnPlate(o.shape, p, entities)) {
+        frames[k].position = flush->centre;
+        frames[k].orientation = Eigen::Quaterniond(flush->R).normalized();
+      }
     }
   }
   // --- smoothing: each measured frame's cylinder axis becomes the mean of the sign-aligned axes

@@ -71,6 +71,10 @@ struct RecoverOptions {
   /// within 2 cm of a solid entity's horizontal top stands on it (docs/perception.md, step 9).
   /// false: every frame keeps its own fit.
   bool resting_contact = true;
+  /// A box whose face turned most toward a plate entity (a board on a wall) lies within 1 cm of
+  /// its surface and within 0.35 rad of parallel to it is pressed on it: turned flush, its face
+  /// on the surface (docs/perception.md, step 9). false: left as fitted.
+  bool flush_on_plates = true;
 };
 
 /// An interval in which the object rests (RecoverOptions::resting_contact).
