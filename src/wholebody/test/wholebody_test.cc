@@ -209,13 +209,15 @@ TEST(ReplanTest, KeepsTheSourcePlanUpToTheBoundaryBitForBit) {
   }
 }
 
-// The same revision, judged as the executive's replans are: the robot's motion at the boundary
-// cannot be absorbed by the re-solved path within the limits (its first retimed segment would
-// carry a wrist joint 0.14 rad past the next sample, unchecked for collisions), so the replan is
+// A revision of the bin by 5 cm in x and y, judged as the executive's replans are: the robot's
+// motion at the boundary cannot be absorbed by the re-solved path within the limits (with the
+// bundled can skill of 2026-12-19 its first retimed segment carries left_j2 0.067 rad past the
+// next sample, limit 0.05, unchecked for collisions; the 4 / -3 cm revision above is absorbed
+// since that skill, so this scenario depends on the bundled skill), so the replan is
 // `timing_infeasible`, names the boundary and the joint, and still keeps the prefix.
 TEST(ReplanTest, AMotionTheRevisedPathCannotAbsorbIsReported) {
   const robot::Model& model = testing::BundledRobot();
-  const CanRevision rev = ReviseCanDisposal(Eigen::Vector2d(0.04, -0.03));
+  const CanRevision rev = ReviseCanDisposal(Eigen::Vector2d(0.05, 0.05));
   ASSERT_EQ(rev.source.summary.status, Status::kOk) << rev.source.summary.message;
   const int boundary = rev.boundary;
   SolveOptions uncapped;
