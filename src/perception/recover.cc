@@ -1601,14 +1601,13 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   // mean, standing on a solid's top when it lies on one (FitResting).
   if (o.resting_contact) {
     const std::size_t n = frames.size();
-    auto RestsAt = [&](const std::vector<std::size_t>& untouched, std::vector<std::size_t> order) {
-      // Where it rests: the median of the first 0.2 s of measured frames of `untouched` (in time
-      // from the rest outward); then the measured frames of `order` (all, from the same end) up
-      // to the first that moved. The hand touches before it moves the object: those frames
-      // still rest, and under the hand their fits are the least sure.
+    auto RestsAt = [&](const std::vector<std::size_t>& order) {
+      // The measured frames of `order` (in time from the rest outward) up to the first that moved.
+      // Not on into the frames the hand touches: measured it made the departure abrupt (the first
+      // centimetre of the lift held at rest), the bundled can skill's lift twice as fast.
       std::vector<double> xs, ys, zs;
       std::optional<double> t0;
-      for (const std::size_t k : untouched) {
+      for (const std::size_t k : order) {
         if (!frames[k].measured) continue;
         if (!t0) t0 = frames[k].t;
         if (std::abs(frames[k].t - *t0) > 0.2) break;
@@ -1634,14 +1633,9 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
       first_touch = std::min(first_touch, k);
       last_touch = k + 1;
     }
-    std::vector<std::size_t> forward, backward;
-    for (std::size_t k = 0; k < n; ++k) {
-      forward.push_back(k);
-      backward.push_back(n - 1 - k);
-      if (k < first_touch) before.push_back(k);
-      if (n - 1 - k >= last_touch) after.push_back(n - 1 - k);
-    }
-    std::vector<std::size_t> spans[2] = {RestsAt(before, forward), RestsAt(after, backward)};
+    for (std::size_t k = 0; k < first_touch; ++k) before.push_back(k);
+    for (std::size_t k = n; k-- > last_touch;) after.push_back(k);
+    std::vector<std::size_t> spans[2] = {RestsAt(before), RestsAt(after)};
     std::reverse(spans[1].begin(), spans[1].end());
     // Never touched and never moved: one span.
     if (!spans[0].empty() && !spans[1].empty() && spans[1].front() <= spans[0].back()) {

@@ -231,7 +231,7 @@ TEST(DemoRecordingSlowTest, RecoveredCanTrackWithinOneCentimetreAndItsPhasesFoun
 // (RecoverOptions::solid_classes); pressed on the wall board, mostly under the hand, only its
 // outline tells its sides apart (docs/perception.md, step 4). Seed 5 at 30 Hz: 26.6 deg before
 // the table was solid to the fits, 3.4 deg since (2.9 deg on 2026-12-19); over seeds 0-9 the
-// median errors are 4.5 mm and 3.2 deg, the worst 5.3 mm and 6.6 deg (seed 7, turning onto
+// median errors are 4.7 mm and 3.4 deg, the worst 5.4 mm and 6.7 deg (seed 7, turning onto
 // the board).
 TEST(DemoRecordingSlowTest, RecoveredEraserTrackWithinOneCentimetreAndFiveDegrees) {
   const Recovered rec = RecordAndRecover("wiping", 5, "eraser_0", 30);
