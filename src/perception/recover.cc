@@ -1658,20 +1658,6 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
                              static_cast<int>(span.size()), rest.support});
     }
   }
-  // --- pressed on a plate (FlushOnPlate): a pressed eraser's fits lean 3-7 degrees out of the
-  // board's plane (mostly under the hand), the board as a solid made it worse
-  if (o.flush_on_plates) {
-    for (std::size_t k = 0; k < frames.size(); ++k) {
-      if (!frames[k].measured || !frames[k].orientation) continue;
-      Pose p;
-      p.centre = frames[k].position;
-      p.R = frames[k].orientation->toRotationMatrix();
-      if (const std::optional<Pose> flush = FlushOnPlate(o.shape, p, entities)) {
-        frames[k].position = flush->centre;
-        frames[k].orientation = Eigen::Quaterniond(flush->R).normalized();
-      }
-    }
-  }
   // --- smoothing: each measured frame's cylinder axis becomes the mean of the sign-aligned axes
   // of the measured frames within ±smoothing_window (and, if asked, its position the local
   // straight-line fit, least squares in time: off by default, a hand's accelerations bend the
@@ -1720,6 +1706,21 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
       }
     }
     frames = std::move(smoothed);
+  }
+  // --- pressed on a plate (FlushOnPlate), after the smoothing (which would average it away at
+  // the contact's ends): a pressed eraser's fits lean 3-7 degrees out of the board's plane
+  // (mostly under the hand), the board as a solid made it worse
+  if (o.flush_on_plates) {
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      if (!frames[k].measured || !frames[k].orientation) continue;
+      Pose p;
+      p.centre = frames[k].position;
+      p.R = frames[k].orientation->toRotationMatrix();
+      if (const std::optional<Pose> flush = FlushOnPlate(o.shape, p, entities)) {
+        frames[k].position = flush->centre;
+        frames[k].orientation = Eigen::Quaterniond(flush->R).normalized();
+      }
+    }
   }
   // --- rotation: continuous through the track (a cylinder's axis sign and a box's symmetric
   // turns are not observable), starting upright

@@ -253,6 +253,27 @@ TEST(DemoRecordingSlowTest, RecoveredEraserTrackWithinOneCentimetreAndFiveDegree
   const core::SE3& board = truth.entity("board_0").pose;
   const Eigen::Vector3d offset = r.track.entity("board_0").pose.translation() - board.translation();
   EXPECT_LT(std::abs(offset.dot(board.rotation().matrix().col(2))), 0.01);
+  // Pressed on the board while wiping, the eraser lies flush on the recovered board's face
+  // (RecoverOptions::flush_on_plates): its felt face (-z) parallel to it and on it.
+  const perception::TrackEntity& plate = r.track.entity("board_0");
+  const Eigen::Vector3d n = plate.pose.rotation().matrix().col(2);
+  const Eigen::Vector3d surface = plate.pose * Eigen::Vector3d(0, 0, 0.5 * plate.size.z());
+  int flush = 0;
+  for (const perception::TrackFrame& f : r.track.frames) {
+    if (!f.measured || !f.orientation) continue;
+    const Eigen::Matrix3d R = f.orientation->toRotationMatrix();
+    for (int c = 0; c < 3; ++c) {
+      for (const double sign : {1.0, -1.0}) {
+        const Eigen::Vector3d face = sign * R.col(c);
+        const double half = 0.5 * Eigen::Vector3d(0.15, 0.05, 0.04)[c];
+        if (face.dot(-n) > 1 - 1e-9 && std::abs(n.dot(f.position + half * face - surface)) < 1e-9) {
+          ++flush;
+        }
+      }
+    }
+  }
+  std::printf("  %d frames flush on the board\n", flush);
+  EXPECT_GE(flush, 10);
   ASSERT_TRUE(r.transport.has_value());
   EXPECT_LT(r.transport->first, r.transport->second);
 }
