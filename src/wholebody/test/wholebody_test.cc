@@ -241,7 +241,9 @@ TEST(ReplanTest, AMotionTheRevisedPathCannotAbsorbIsReported) {
 // executive's next tick) improves it further, and an uncapped replan runs to convergence.
 TEST(ReplanTest, RealTimeIterationsImproveTickByTick) {
   const robot::Model& model = testing::BundledRobot();
-  const CanRevision rev = ReviseCanDisposal(Eigen::Vector2d(-0.05, 0.04));
+  // 4 / -3 cm: with the bundled can skill of 2026-12-19 the -5 / 4 cm revision used before cannot
+  // be absorbed at the boundary (AMotionTheRevisedPathCannotAbsorbIsReported's case).
+  const CanRevision rev = ReviseCanDisposal(Eigen::Vector2d(0.04, -0.03));
   ASSERT_EQ(rev.source.summary.status, Status::kOk) << rev.source.summary.message;
   const int boundary = rev.boundary;
   SolveOptions one;
