@@ -1033,21 +1033,43 @@ TrackEntity FitEntity(const std::string& id, const std::vector<Vector3d>& all_po
   return e;
 }
 
+// A plate (a board on a wall, fitted with its z axis toward the camera), not an upright box.
+bool IsPlate(const TrackEntity& e) { return std::abs(e.pose.rotation().matrix()(2, 2)) < 0.99; }
+
+// Whether a world point lies over the entity's footprint (inside its box's x and y extents).
+bool OverFootprint(const TrackEntity& e, const Vector3d& p_W) {
+  const Vector3d q = e.pose.Inverse() * p_W;
+  return std::abs(q.x()) <= 0.5 * e.size.x() && std::abs(q.y()) <= 0.5 * e.size.y();
+}
+
+// Of a box's face normals (the signed columns of R), the one most along `dir`; its column in
+// *axis.
+Vector3d FaceToward(const Matrix3d& R, const Vector3d& dir, int* axis = nullptr) {
+  Vector3d face = R.col(0);
+  int best = 0;
+  for (int c = 0; c < 3; ++c) {
+    for (const double sign : {1.0, -1.0}) {
+      if ((sign * R.col(c)).dot(dir) > face.dot(dir)) {
+        face = sign * R.col(c);
+        best = c;
+      }
+    }
+  }
+  if (axis) *axis = best;
+  return face;
+}
+
 // The solid an entity is to the object. An upright box (a table) is solid from its top surface
 // down to the floor: its fitted box spans only what the camera saw (often the top alone), and
 // its top (the 98th percentile of its points' heights, which the entity keeps) lies a few mm
 // above the surface; here the top is the median height of the points within 2 cm below it. A
 // plate (a board) is its fitted box.
 Solid SolidOf(const TrackEntity& e, const std::vector<Vector3d>& points) {
-  const Matrix3d R = e.pose.rotation().matrix();
-  if (std::abs(R(2, 2)) < 0.99) return {e.pose.Inverse(), 0.5 * e.size, e.id, std::nullopt};
-  const core::SE3 X_EW = e.pose.Inverse();
+  if (IsPlate(e)) return {e.pose.Inverse(), 0.5 * e.size, e.id, std::nullopt};
   const double top = e.pose.translation().z() + 0.5 * e.size.z();
   std::vector<double> heights;
   for (const Vector3d& p : points) {
-    const Vector3d q = X_EW * p;
-    if (std::abs(q.x()) <= 0.5 * e.size.x() && std::abs(q.y()) <= 0.5 * e.size.y() &&
-        p.z() >= top - 0.02 && p.z() <= top) {
+    if (OverFootprint(e, p) && p.z() >= top - 0.02 && p.z() <= top) {
       heights.push_back(p.z());
     }
   }
@@ -1077,12 +1099,7 @@ std::optional<Matrix3d> RestingRotation(const ObjectShape& s, const Matrix3d& R)
   };
   const Vector3d down = -Vector3d::UnitZ();
   if (s.kind == ObjectShape::Kind::kBox) {
-    Vector3d face = R.col(0);
-    for (int c = 0; c < 3; ++c) {
-      for (const double sign : {1.0, -1.0}) {
-        if ((sign * R.col(c)).dot(down) > face.dot(down)) face = sign * R.col(c);
-      }
-    }
+    const Vector3d face = FaceToward(R, down);
     if (std::acos(std::min(1.0, face.dot(down))) > kRestingTilt) return std::nullopt;
     return Turned(face, down);
   }
@@ -1139,9 +1156,7 @@ RestingFit FitResting(const ObjectShape& shape, const std::vector<Pose>& poses,
   for (const TrackEntity& e : entities) {
     const bool solid =
         std::any_of(solids.begin(), solids.end(), [&](const Solid& s) { return s.id == e.id; });
-    if (solid || std::abs(e.pose.rotation().matrix()(2, 2)) < 0.99) continue;
-    const Vector3d q = e.pose.Inverse() * out.pose.centre;
-    if (std::abs(q.x()) <= 0.5 * e.size.x() && std::abs(q.y()) <= 0.5 * e.size.y()) return out;
+    if (!solid && !IsPlate(e) && OverFootprint(e, out.pose.centre)) return out;
   }
   double lowest = std::numeric_limits<double>::infinity();
   for (const Vector3d& sample : outline_samples) {
@@ -1169,25 +1184,12 @@ std::optional<Pose> FlushOnPlate(const ObjectShape& s, const Pose& p,
                                  const std::vector<TrackEntity>& entities) {
   if (s.kind != ObjectShape::Kind::kBox) return std::nullopt;
   for (const TrackEntity& e : entities) {
-    const Matrix3d Re = e.pose.rotation().matrix();
-    if (std::abs(Re(2, 2)) >= 0.99) continue;  // upright: not a plate
-    const Vector3d n = Re.col(2);              // the plate's face, toward the camera
+    if (!IsPlate(e) || !OverFootprint(e, p.centre)) continue;
+    const Vector3d n = e.pose.rotation().matrix().col(2);  // the plate's face, toward the camera
     const Vector3d surface = e.pose * Vector3d(0, 0, 0.5 * e.size.z());
-    const Vector3d q = e.pose.Inverse() * p.centre;
-    if (std::abs(q.x()) > 0.5 * e.size.x() || std::abs(q.y()) > 0.5 * e.size.y()) continue;
     int axis = 0;
-    double sign = 1, facing = -2;
-    for (int c = 0; c < 3; ++c) {
-      for (const double sg : {1.0, -1.0}) {
-        if (-(sg * p.R.col(c)).dot(n) > facing) {
-          facing = -(sg * p.R.col(c)).dot(n);
-          axis = c;
-          sign = sg;
-        }
-      }
-    }
-    if (std::acos(std::min(1.0, facing)) > kFlushTilt) continue;
-    const Vector3d f = sign * p.R.col(axis);
+    const Vector3d f = FaceToward(p.R, -n, &axis);
+    if (std::acos(std::min(1.0, -f.dot(n))) > kFlushTilt) continue;
     const double half = 0.5 * s.size[axis];
     const Vector3d face = p.centre + half * f;
     if (std::abs(n.dot(face - surface)) > kFlushGap) continue;
