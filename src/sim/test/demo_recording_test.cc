@@ -258,6 +258,8 @@ TEST(DemoRecordingSlowTest, RecoveredEraserTrackWithinOneCentimetreAndFiveDegree
   const perception::TrackEntity& plate = r.track.entity("board_0");
   const Eigen::Vector3d n = plate.pose.rotation().matrix().col(2);
   const Eigen::Vector3d surface = plate.pose * Eigen::Vector3d(0, 0, 0.5 * plate.size.z());
+  const Eigen::VectorXd size =
+      skill::LoadObjectModels(core::AssetPath("objects")).at("eraser").size;
   int flush = 0;
   for (const perception::TrackFrame& f : r.track.frames) {
     if (!f.measured || !f.orientation) continue;
@@ -265,7 +267,7 @@ TEST(DemoRecordingSlowTest, RecoveredEraserTrackWithinOneCentimetreAndFiveDegree
     for (int c = 0; c < 3; ++c) {
       for (const double sign : {1.0, -1.0}) {
         const Eigen::Vector3d face = sign * R.col(c);
-        const double half = 0.5 * Eigen::Vector3d(0.15, 0.05, 0.04)[c];
+        const double half = 0.5 * size[c];
         if (face.dot(-n) > 1 - 1e-9 && std::abs(n.dot(f.position + half * face - surface)) < 1e-9) {
           ++flush;
         }
