@@ -248,6 +248,20 @@ double SignedDistance(const ObjectShape& s, const Vector3d& q) {
   return d.cwiseMax(0.0).norm() + std::min(d.maxCoeff(), 0.0);
 }
 
+// Whether a point in the object frame lies over a vessel's open top (a cylinder with a bottom:
+// inside its inner radius, above its rim), where no surface is. Looking into a cup, block
+// matching carries the near rim's depth up over the dark interior for ten rows or more (pouring
+// seed 9: a fifth of the cup's points floated up to 12 mm over the opening, and the fit leaned
+// 5-10 degrees to lift the near rim onto them), so those points weigh kOpeningWeight. Not for a
+// ring open at both ends (a roll of tape; tried over both ends: five of ten recordings read it
+// turned over, 19-139 degrees off).
+constexpr double kOpeningWeight = 0.1;
+bool OverOpening(const ObjectShape& s, const Vector3d& q) {
+  if (s.kind != ObjectShape::Kind::kCylinder || s.inner_radius <= 0 || s.bottom_thickness <= 0)
+    return false;
+  return q.z() > 0.5 * s.size[1] && q.head<2>().norm() < s.inner_radius - 0.001;
+}
+
 Matrix3d RotationFromZ(const Vector3d& axis) {
   return Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(), axis).toRotationMatrix();
 }
@@ -497,7 +511,9 @@ class ShapeFit {
     r->resize(n + n_prior + n_outline + SolidCount());
     const Matrix3d Rt = p.R.transpose();
     for (long i = 0; i < n; ++i) {
-      (*r)[i] = SignedDistance(shape_, Rt * (points_[std::size_t(i)] - p.centre));
+      const Vector3d q = Rt * (points_[std::size_t(i)] - p.centre);
+      (*r)[i] = SignedDistance(shape_, q);
+      if (OverOpening(shape_, q)) (*r)[i] *= kOpeningWeight;
     }
     if (prior_) {
       if (cylinder) {

@@ -288,6 +288,50 @@ TEST(ShapeFitTest, BoxFromTwoVisibleFaces) {
   EXPECT_LT(rms, 0.003);
 }
 
+// Looking into an upright cup from above and in front: the near outer wall, the rim and the far
+// inner wall, plus a fifth of the points floating up to 12 mm over the opening near the near rim
+// (block matching carries the rim's depth up over the dark interior; pouring recordings). They
+// tilt the fit less than 3 degrees (weighed like the others: 6.2; without them: under 1.5).
+TEST(ShapeFitTest, PointsFloatingOverAVesselsOpeningDoNotTiltIt) {
+  std::mt19937 rng(7);
+  std::normal_distribution<> noise(0, 0.0015);
+  std::uniform_real_distribution<> u(0, 1);
+  ObjectShape shape;
+  shape.kind = ObjectShape::Kind::kCylinder;
+  shape.size = Eigen::Vector3d(0.04, 0.1, 0);
+  shape.inner_radius = 0.035;
+  shape.bottom_thickness = 0.005;
+  const double R = 0.04, r_in = 0.035, h = 0.05;
+  const core::SE3 truth(core::SO3(), Eigen::Vector3d(0.2, -0.1, 0.85));
+  std::vector<Eigen::Vector3d> points;
+  // The camera looks along +y and down: the near side is -y.
+  auto Around = [&](double spread) { return -M_PI / 2 + spread * (2 * u(rng) - 1); };
+  for (int i = 0; i < 400; ++i) {
+    Eigen::Vector3d q;
+    if (i < 200) {  // near outer wall
+      const double a = Around(1.3);
+      q = Eigen::Vector3d(R * std::cos(a), R * std::sin(a), h * (2 * u(rng) - 1));
+    } else if (i < 260) {  // rim top
+      const double a = Around(M_PI), r = r_in + (R - r_in) * u(rng);
+      q = Eigen::Vector3d(r * std::cos(a), r * std::sin(a), h);
+    } else if (i < 320) {  // far inner wall, upper half
+      const double a = M_PI / 2 + 1.2 * (2 * u(rng) - 1);
+      q = Eigen::Vector3d(r_in * std::cos(a), r_in * std::sin(a), h * u(rng));
+    } else {  // floating over the opening, near side
+      const double a = Around(0.9), r = 0.027 + 0.007 * u(rng);
+      q = Eigen::Vector3d(r * std::cos(a), r * std::sin(a), h + 0.012 * u(rng));
+    }
+    points.push_back(truth * q + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+  }
+  const core::SE3 start(
+      core::SO3::FromMatrix(Eigen::AngleAxisd(0.08, Eigen::Vector3d::UnitX()).toRotationMatrix()),
+      truth.translation() + Eigen::Vector3d(0.004, 0.005, 0.005));
+  const core::SE3 fit = FitShape(shape, points, start, nullptr);
+  const Eigen::Vector3d axis = fit.rotation().matrix().col(2);
+  EXPECT_LT(std::acos(std::min(1.0, std::abs(axis.z()))), 3 * M_PI / 180) << axis.transpose();
+  EXPECT_LT((fit.translation() - truth.translation()).norm(), 0.005);
+}
+
 }  // namespace
 }  // namespace saki::perception
 
