@@ -414,6 +414,26 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
       1u << (left ? Problem::kGroupLeftGripper : Problem::kGroupRightGripper);
   const unsigned other_gripper =
       1u << (left ? Problem::kGroupRightGripper : Problem::kGroupLeftGripper);
+  // The entity the grasped object stands on: the box whose footprint holds the grasp's object
+  // position and whose top is at most kSupportBelow under it (the nearest such top).
+  constexpr double kSupportBelow = 0.25;  // [m]
+  std::string support;
+  if (!manipulated.empty()) {
+    double best_gap = kSupportBelow;
+    for (const scene::Entity& e : scene.entities()) {
+      if (e.id == manipulated || e.geometry.shape != scene::Shape::kBox) continue;
+      const Matrix3d Re = e.estimate.pose.rotation().matrix();
+      const Vector3d half = 0.5 * e.geometry.size.head<3>();
+      const Vector3d local = Re.transpose() * (targets.anchors.a - e.estimate.pose.translation());
+      const double gap = local.z() - half.z();
+      if (std::abs(local.x()) <= half.x() && std::abs(local.y()) <= half.y() && gap >= 0 &&
+          gap < best_gap) {
+        best_gap = gap;
+        support = e.id;
+      }
+    }
+  }
+  const int free_last = A - options.pregrasp_samples - 1;  // the last free-approach sample
   for (const scene::Entity& e : scene.entities()) {
     const bool is_manipulated = e.id == manipulated;
     if (is_manipulated && options.pregrasp_samples >= A) continue;
@@ -444,6 +464,15 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
     if (targets.supporting_arm && near_targets(box, *targets.supporting_arm).second >= 0) {
       box.ignore_groups |= other_gripper;
     }
+    if (e.id == support && options.support_approach_margin > 0 && free_last >= 0) {
+      // Its free-approach piece keeps the gripper farther off; the rest follows as below.
+      Box approach = box;
+      approach.last_sample = free_last;
+      approach.extra_margin = options.support_approach_margin;
+      approach.extra_margin_groups = own_gripper;
+      P.obstacles.push_back(approach);
+      box.first_sample = free_last + 1;
+    }
     const auto [lo, hi] = near_targets(box, targets.arm);
     if (hi < 0) {
       P.obstacles.push_back(box);
@@ -451,12 +480,11 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
     }
     // Up to three pieces: constrained before, exempt for the gripper within, constrained after.
     Box part = box;
-    if (lo > 0) {
-      part.first_sample = 0;
+    if (lo > box.first_sample) {
       part.last_sample = lo - 1;
       P.obstacles.push_back(part);
     }
-    part.first_sample = lo;
+    part.first_sample = std::max(lo, box.first_sample);
     part.last_sample = hi;
     part.ignore_groups |= own_gripper;
     P.obstacles.push_back(part);

@@ -47,6 +47,12 @@ struct BuildOptions {
   /// a board it wipes) does not constrain that arm's gripper; farther ones (the table under a
   /// grasped can) do.
   double contact_reach = 0.03;
+  /// [m] added to the clearance margin of the arm's gripper against the entity the grasped
+  /// object stands on (the box whose top is under it), over the free approach: a side grasp low
+  /// on a can or cup brings the fingers within 1-2 cm of the table, and on the way there the
+  /// real arm runs 1-2 cm below its plan and the table's estimate is a centimetre off, so a
+  /// fingertip caught the table's edge (S5: most drops). From the pre-grasp on the usual margin.
+  double support_approach_margin = 0.02;
 };
 
 /// A gripper command at a sample (timed when the path is retimed).
@@ -79,8 +85,9 @@ Eigen::Vector3d RestTcpInBase(const robot::Model& model, int arm);
 /// after a release, a retreat. An arm that is neither (the idle arm) moves to its stow posture over
 /// the free approach (BuildOptions::stow_idle_arms). Scene entities other than the manipulated
 /// object are clearance boxes; the gripper of an arm does not test against entities it works at
-/// (within 0.15 m of its targets). Throws saki::Error on targets that do not fit the robot (an arm
-/// it does not have, a sample without the manipulating arm's TCP target).
+/// (within contact_reach of its targets), and keeps support_approach_margin more from the one
+/// the grasped object stands on over the free approach. Throws saki::Error on targets that do not
+/// fit the robot (an arm it does not have, a sample without the manipulating arm's TCP target).
 InvocationProblem BuildInvocationProblem(const robot::Model& model,
                                          const grounding::InvocationTargets& targets,
                                          const scene::Scene& scene, const Eigen::VectorXd& z_start,

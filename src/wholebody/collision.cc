@@ -115,16 +115,19 @@ RobotCollision RobotCollisionModel(const robot::Model& model) {
         rest[axis] = 0;
         const double r = rest.norm();
         Vector3d centre = c;
+        double half = std::max(0.0, geom.size[axis] - r);
         // A finger's pad slides outward as the gripper opens: model it at the open width (the
-        // widest the fingers get), offset from the gripper axis along the pad's side.
+        // widest the fingers get), offset from the gripper axis along the pad's side. Its chain
+        // runs to the pad's ends: ending r short of them, as for the links, left the tip's
+        // corners up to 8 mm outside the spheres (a fingertip passes nearest to a table).
         if (arm_index >= 0 && IsFingerBody(model, arm_index, geom.body_name)) {
           const Vector3d side(c.x(), c.y(), 0.0);
           if (side.norm() > 1e-9) {
             centre += side.normalized() * (0.5 * model.arms()[arm_index].max_opening);
           }
+          half = geom.size[axis];
         }
-        for (const Vector3d& p :
-             Chain(centre, R.col(axis), std::max(0.0, geom.size[axis] - r), std::max(r, 1e-3))) {
+        for (const Vector3d& p : Chain(centre, R.col(axis), half, std::max(r, 1e-3))) {
           add(p, r, geom.name);
         }
         break;

@@ -138,7 +138,9 @@ Evaluator::BoxCache::BoxCache(const Box& box)
       bound(box.half_size.norm()),
       ignore_groups(box.ignore_groups),
       first_sample(box.first_sample),
-      last_sample(box.last_sample) {}
+      last_sample(box.last_sample),
+      extra_margin(box.extra_margin),
+      extra_margin_groups(box.extra_margin_groups) {}
 
 double Evaluator::BoxCache::Distance(const Vector3d& p, Vector3d* gradient) const {
   return BoxSignedDistance(R, center, half_size, p, gradient);
@@ -711,11 +713,13 @@ double Evaluator::Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* 
         const unsigned bit = 1u << sphere.group;
         for (const BoxCache& box : obstacles_) {
           if ((box.ignore_groups & bit) || k < box.first_sample || k > box.last_sample) continue;
+          const double margin =
+              P.clearance_margin + ((box.extra_margin_groups & bit) ? box.extra_margin : 0.0);
           // Broad phase: bounding spheres.
-          const double reach = box.bound + sphere.radius + P.clearance_margin;
+          const double reach = box.bound + sphere.radius + margin;
           if (!Sink::kWantsInactive && (c - box.center).squaredNorm() > reach * reach) continue;
           Vector3d grad;
-          const double violation = P.clearance_margin - (box.Distance(c, &grad) - sphere.radius);
+          const double violation = margin - (box.Distance(c, &grad) - sphere.radius);
           if (violation <= 0 && !Sink::kWantsInactive) continue;
           emit(Term::kClearance, violation > 0 ? w.clearance * violation : 0.0,
                -w.clearance * grad.transpose(), s, -1, false);

@@ -77,6 +77,9 @@ struct Box {
   std::string name;
   unsigned ignore_groups = 0;  ///< sphere groups (bit masks) this box does not constrain
   int first_sample = 0, last_sample = INT_MAX;  ///< samples it applies to
+  /// [m] added to Problem::clearance_margin for the spheres of `extra_margin_groups` (bit masks)
+  double extra_margin = 0;
+  unsigned extra_margin_groups = 0;
 };
 
 /// Signed distance [m] from `p` to the box (negative inside: minus the depth below the nearest
@@ -212,6 +215,8 @@ class Evaluator {
     double bound;
     unsigned ignore_groups;
     int first_sample, last_sample;
+    double extra_margin;
+    unsigned extra_margin_groups;
   };
 
   const Problem& problem_;

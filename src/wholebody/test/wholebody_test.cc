@@ -209,15 +209,16 @@ TEST(ReplanTest, KeepsTheSourcePlanUpToTheBoundaryBitForBit) {
   }
 }
 
-// A revision of the bin by 5 cm in x and y, judged as the executive's replans are: the robot's
+// A revision of the bin by -5 cm in x and y, judged as the executive's replans are: the robot's
 // motion at the boundary cannot be absorbed by the re-solved path within the limits (with the
-// bundled can skill of 2026-12-19 its first retimed segment carries left_j2 0.067 rad past the
-// next sample, limit 0.05, unchecked for collisions; the 4 / -3 cm revision above is absorbed
-// since that skill, so this scenario depends on the bundled skill), so the replan is
-// `timing_infeasible`, names the boundary and the joint, and still keeps the prefix.
+// bundled can skill of 2026-12-19 and the support's approach margin its first retimed segment
+// carries left_j2 0.087 rad past the next sample, limit 0.05, unchecked for collisions; 30 of 35
+// revisions of -7 to 10 cm were so, those by +5 to +10 / +5 cm absorbed; the scenario depends
+// on the bundled skill and the build options), so the replan is `timing_infeasible`, names the
+// boundary and the joint, and still keeps the prefix.
 TEST(ReplanTest, AMotionTheRevisedPathCannotAbsorbIsReported) {
   const robot::Model& model = testing::BundledRobot();
-  const CanRevision rev = ReviseCanDisposal(Eigen::Vector2d(0.05, 0.05));
+  const CanRevision rev = ReviseCanDisposal(Eigen::Vector2d(-0.05, -0.05));
   ASSERT_EQ(rev.source.summary.status, Status::kOk) << rev.source.summary.message;
   const int boundary = rev.boundary;
   SolveOptions uncapped;
@@ -489,6 +490,40 @@ TEST(BuildTest, TheObjectIsAnObstacleUntilThePregrasp) {
     EXPECT_EQ(box.ignore_groups, 0u);
   }
   EXPECT_EQ(found, 1) << object;
+}
+
+// The table under the can keeps the gripper support_approach_margin farther off over the free
+// approach, and only the gripper of the arm that grasps; every sample is covered once: the usual
+// margin from the pre-grasp on (the grasp brings the fingers within 1-2 cm of it).
+TEST(BuildTest, TheSupportKeepsTheGripperFartherOverTheFreeApproach) {
+  const robot::Model& model = testing::BundledRobot();
+  const Task task = Compile("s4");
+  const grounding::InvocationTargets& targets = task.targets.invocations.front();
+  const BuildOptions options;
+  const InvocationProblem ip =
+      BuildInvocationProblem(model, targets, task.scene, model.HomeConfiguration(), 0.0, options);
+  const int free_last = ip.first_transport - options.pregrasp_samples - 1;
+  const unsigned own_gripper =
+      1u << (model.arms()[ip.arm].name == "left" ? Problem::kGroupLeftGripper
+                                                 : Problem::kGroupRightGripper);
+  std::vector<int> covered(ip.problem.K(), 0);
+  int widened = 0;
+  for (const Box& box : ip.problem.obstacles) {
+    if (box.extra_margin_groups != 0) {
+      ++widened;
+      EXPECT_EQ(task.scene.entity(box.name).class_name, "table") << box.name;
+      EXPECT_EQ(box.extra_margin_groups, own_gripper);
+      EXPECT_EQ(box.extra_margin, options.support_approach_margin);
+      EXPECT_EQ(box.first_sample, 0);
+      EXPECT_EQ(box.last_sample, free_last);
+    }
+    if (task.scene.entity(box.name).class_name != "table") continue;
+    for (int k = box.first_sample; k <= std::min(box.last_sample, ip.problem.K() - 1); ++k) {
+      ++covered[k];
+    }
+  }
+  EXPECT_EQ(widened, 1);
+  for (int k = 0; k < ip.problem.K(); ++k) EXPECT_EQ(covered[k], 1) << "sample " << k;
 }
 
 // A rim grasp of a symmetric object (the tape) leaves the spin about the approach axis free at
