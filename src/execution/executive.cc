@@ -302,6 +302,15 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
           return core::Format("drop: the gripper closed to %.1f mm: it holds no %s", 1e3 * e.value,
                               object.c_str());
         }
+        const double open_width = model_.arms()[arm].max_opening;
+        if (!object.empty() && estimator_.attached(object) &&
+            e.value > open_width + options_.blocked_grip) {
+          robot_.Stop();
+          return core::Format(
+              "drop: the gripper closed on %s settled at %.1f mm, wider than its open %.1f mm: "
+              "something outside the fingers holds them open, it holds no %s",
+              object.c_str(), 1e3 * e.value, 1e3 * open_width, object.c_str());
+        }
       } else if (e.kind == Kind::kStopped) {
         return "the robot stopped";
       }

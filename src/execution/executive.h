@@ -37,6 +37,10 @@ struct ExecutiveOptions {
   /// [m] a gripper that settles closed below this opening holds nothing (a missed grasp or a
   /// drop).
   double empty_grip = 0.004;
+  /// [m] a gripper told to close that settles wider than its arm's open width plus this was held
+  /// open by something outside the fingers (a pad caught on a table's edge): it holds nothing
+  /// either (S5: the fingers settled at 11.7 mm over the open 100 mm and the pour went on empty).
+  double blocked_grip = 0.002;
   wholebody::SolveOptions solve;
   /// How targets are compiled (the reference mode: prepared, direct, DITTO); the robot position
   /// is filled in per invocation.

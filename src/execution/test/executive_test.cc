@@ -103,6 +103,63 @@ TEST(ExecutiveTest, ALostReportStopsTheRobotWithinTheWatchdogTimeAndTheLogParses
   EXPECT_EQ(last, "outcome");
 }
 
+// Reports every gripper that settles after a close command as held 12 mm wider than its open
+// width, as the fingers of a pad caught on a table's edge are (S5 seed 50).
+class BlocksTheFingers final : public robot::RobotBackend {
+ public:
+  BlocksTheFingers(robot::RobotBackend& inner, double open_width)
+      : inner_(inner), open_width_(open_width) {}
+  void Send(const robot::TimedPlan& plan, double switch_time) override {
+    inner_.Send(plan, switch_time);
+  }
+  robot::RobotState Report() override {
+    robot::RobotState s = inner_.Report();
+    for (robot::RobotEvent& e : s.events) {
+      if (e.kind == robot::RobotEvent::Kind::kGripperCommand)
+        closing_ = e.value < 0.5 * open_width_;
+      if (e.kind == robot::RobotEvent::Kind::kGripperSettled && closing_) {
+        e.value = open_width_ + 0.012;
+      }
+    }
+    return s;
+  }
+  void Advance(double seconds) override { inner_.Advance(seconds); }
+  void Stop() override {
+    stopped_ = true;
+    inner_.Stop();
+  }
+  double now() const override { return inner_.now(); }
+  bool stopped() const { return stopped_; }
+
+ private:
+  robot::RobotBackend& inner_;
+  double open_width_;
+  bool closing_ = false;
+  bool stopped_ = false;
+};
+
+// A gripper told to close that settles wider than it opens holds nothing: the run fails there,
+// says so, and stops the robot (before, the executive carried on with an empty gripper).
+TEST(ExecutiveTest, FingersHeldOpenAtTheGraspAreAMissedGrasp) {
+  sim::TaskLayout layout;
+  const auto dir = S4Folder("saki_executive_blocked_grip", 0, &layout);
+  sim::World world = sim::LoadTaskWorld(layout, dir / "world");
+  sim::MujocoBackend backend(world);
+  BlocksTheFingers robot(backend, world.robot().arms().front().max_opening);
+  sim::SimulatedCamera camera(world, layout, 3);
+  RunResult r;
+  {
+    RunLog log(dir / "run.log.jsonl");
+    Executive executive(world.robot(), robot, camera, log, ExecutiveOptions{});
+    r = RunS4(executive);
+  }
+  EXPECT_FALSE(r.completed);
+  EXPECT_NE(r.failure.find("drop: the gripper closed on can_1 settled at 112.0 mm"),
+            std::string::npos)
+      << r.failure;
+  EXPECT_TRUE(robot.stopped());
+}
+
 // Records every plan sent, then forwards it.
 class Recording final : public robot::RobotBackend {
  public:
