@@ -40,14 +40,28 @@ RunResult RunS4(Executive& executive) {
                        skill::LoadObjectModels(core::AssetPath("objects")));
 }
 
-// A robot whose reports stop arriving after `live_for` seconds (a lost connection): the clock in
-// its reports freezes while the simulation keeps running.
-class LosesReports final : public robot::RobotBackend {
+// A backend that forwards everything to another; the test robots below change one part.
+class Forwarding : public robot::RobotBackend {
  public:
-  LosesReports(robot::RobotBackend& inner, double live_for) : inner_(inner), live_for_(live_for) {}
+  explicit Forwarding(robot::RobotBackend& inner) : inner_(inner) {}
   void Send(const robot::TimedPlan& plan, double switch_time) override {
     inner_.Send(plan, switch_time);
   }
+  robot::RobotState Report() override { return inner_.Report(); }
+  void Advance(double seconds) override { inner_.Advance(seconds); }
+  void Stop() override { inner_.Stop(); }
+  double now() const override { return inner_.now(); }
+
+ protected:
+  robot::RobotBackend& inner_;
+};
+
+// A robot whose reports stop arriving after `live_for` seconds (a lost connection): the clock in
+// its reports freezes while the simulation keeps running.
+class LosesReports final : public Forwarding {
+ public:
+  LosesReports(robot::RobotBackend& inner, double live_for)
+      : Forwarding(inner), live_for_(live_for) {}
   robot::RobotState Report() override {
     robot::RobotState s = inner_.Report();
     if (inner_.now() > live_for_) {
@@ -56,16 +70,13 @@ class LosesReports final : public robot::RobotBackend {
     }
     return s;
   }
-  void Advance(double seconds) override { inner_.Advance(seconds); }
   void Stop() override {
     stopped_at_ = inner_.now();
     inner_.Stop();
   }
-  double now() const override { return inner_.now(); }
   double stopped_at() const { return stopped_at_; }
 
  private:
-  robot::RobotBackend& inner_;
   double live_for_;
   std::optional<robot::RobotState> frozen_;
   double stopped_at_ = -1;
@@ -105,13 +116,10 @@ TEST(ExecutiveTest, ALostReportStopsTheRobotWithinTheWatchdogTimeAndTheLogParses
 
 // Reports every gripper that settles after a close command as held 12 mm wider than its open
 // width, as the fingers of a pad caught on a table's edge are (S5 seed 50).
-class BlocksTheFingers final : public robot::RobotBackend {
+class BlocksTheFingers final : public Forwarding {
  public:
   BlocksTheFingers(robot::RobotBackend& inner, double open_width)
-      : inner_(inner), open_width_(open_width) {}
-  void Send(const robot::TimedPlan& plan, double switch_time) override {
-    inner_.Send(plan, switch_time);
-  }
+      : Forwarding(inner), open_width_(open_width) {}
   robot::RobotState Report() override {
     robot::RobotState s = inner_.Report();
     for (robot::RobotEvent& e : s.events) {
@@ -123,16 +131,13 @@ class BlocksTheFingers final : public robot::RobotBackend {
     }
     return s;
   }
-  void Advance(double seconds) override { inner_.Advance(seconds); }
   void Stop() override {
     stopped_ = true;
     inner_.Stop();
   }
-  double now() const override { return inner_.now(); }
   bool stopped() const { return stopped_; }
 
  private:
-  robot::RobotBackend& inner_;
   double open_width_;
   bool closing_ = false;
   bool stopped_ = false;
@@ -161,25 +166,18 @@ TEST(ExecutiveTest, FingersHeldOpenAtTheGraspAreAMissedGrasp) {
 }
 
 // Records every plan sent, then forwards it.
-class Recording final : public robot::RobotBackend {
+class Recording final : public Forwarding {
  public:
-  explicit Recording(robot::RobotBackend& inner) : inner_(inner) {}
+  explicit Recording(robot::RobotBackend& inner) : Forwarding(inner) {}
   void Send(const robot::TimedPlan& plan, double switch_time) override {
     inner_.Send(plan, switch_time);
     sent.push_back({plan, switch_time});
   }
-  robot::RobotState Report() override { return inner_.Report(); }
-  void Advance(double seconds) override { inner_.Advance(seconds); }
-  void Stop() override { inner_.Stop(); }
-  double now() const override { return inner_.now(); }
   struct Sent {
     robot::TimedPlan plan;
     double switch_time;
   };
   std::vector<Sent> sent;
-
- private:
-  robot::RobotBackend& inner_;
 };
 
 // The camera, plus one scripted observation: at its first poll from `at` on, the bin reported
