@@ -54,6 +54,7 @@ void BM_WholebodyCold(benchmark::State& state) {
   const CanDisposal c;
   wholebody::SolveOptions options;
   options.yaw_offsets = {0.0};
+  options.solver.log = std::getenv("SAKI_SOLVER_LOG") != nullptr;
   wholebody::InvocationPlan p;
   for (auto _ : state) {
     p = wholebody::Solve(c.model, c.targets, c.scene, c.model.HomeConfiguration(), options);

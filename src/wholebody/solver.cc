@@ -114,6 +114,81 @@ bool FactorBlocks(std::vector<MatrixXd>& B, int K, int n_runtime, int first) {
   return true;
 }
 
+// The factorization for a block size fixed at compile time: each output column is accumulated in
+// a local array (registers, at these sizes) and stored once — the kernels above must reload and
+// store it for every term, since the output might alias an input. A diagonal block is factored
+// left-looking with its two updates fused in, an off-diagonal block gets its update and its
+// triangular solve in one pass. Every entry takes its terms in the same order as above, so the
+// factors are the same bit for bit. Measured: K = 102, n = 10: 103 → 71 µs.
+
+// D ← chol(D − A1 A1ᵀ − A2 A2ᵀ) (lower; A1, A2 may be null); false unless positive definite.
+// Whole columns are computed (vector-wide); only their lower parts are stored.
+template <int N>
+bool FactorDiagonalFixed(double* D, const double* A1, const double* A2) {
+  double acc[N];
+  for (int j = 0; j < N; ++j) {
+    double* Dj = D + j * N;
+    std::copy(Dj, Dj + N, acc);
+    for (const double* A : {A1, A2}) {
+      if (A == nullptr) continue;
+      for (int r = 0; r < N; ++r) {
+        const double a = A[r * N + j];
+        for (int i = 0; i < N; ++i) acc[i] -= A[r * N + i] * a;
+      }
+    }
+    for (int r = 0; r < j; ++r) {
+      const double f = D[r * N + j];
+      for (int i = 0; i < N; ++i) acc[i] -= D[r * N + i] * f;
+    }
+    const double pivot = acc[j];
+    if (!(pivot > 0) || !std::isfinite(pivot)) return false;
+    const double l = std::sqrt(pivot), inv = 1.0 / l;
+    Dj[j] = l;
+    for (int i = j + 1; i < N; ++i) Dj[i] = acc[i] * inv;
+  }
+  return true;
+}
+
+// S ← (S − A Bᵀ) L⁻ᵀ with L = lower(L) (A, B null: S ← S L⁻ᵀ).
+template <int N>
+void FactorOffDiagonalFixed(double* S, const double* A, const double* B, const double* L) {
+  double acc[N];
+  for (int j = 0; j < N; ++j) {
+    double* Sj = S + j * N;
+    std::copy(Sj, Sj + N, acc);
+    if (A != nullptr) {
+      for (int r = 0; r < N; ++r) {
+        const double b = B[r * N + j];
+        for (int i = 0; i < N; ++i) acc[i] -= A[r * N + i] * b;
+      }
+    }
+    for (int r = 0; r < j; ++r) {
+      const double f = L[r * N + j];
+      for (int i = 0; i < N; ++i) acc[i] -= S[r * N + i] * f;
+    }
+    const double inv = 1.0 / L[j * N + j];
+    for (int i = 0; i < N; ++i) Sj[i] = acc[i] * inv;
+  }
+}
+
+template <int N>
+bool FactorBlocksFixed(std::vector<MatrixXd>& B, int K, int first) {
+  auto at = [&](int i, int j) { return B[Evaluator::BlockIndex(i, j)].data(); };
+  for (int k = first; k < K; ++k) {
+    double* D = at(k, k);
+    if (!FactorDiagonalFixed<N>(D, k >= 1 ? at(k, k - 1) : nullptr,
+                                k >= 2 ? at(k, k - 2) : nullptr)) {
+      return false;
+    }
+    if (k + 1 < K) {
+      FactorOffDiagonalFixed<N>(at(k + 1, k), k >= 1 ? at(k + 1, k - 1) : nullptr,
+                                k >= 1 ? at(k, k - 1) : nullptr, D);
+    }
+    if (k + 2 < K) FactorOffDiagonalFixed<N>(at(k + 2, k), nullptr, nullptr, D);
+  }
+  return true;
+}
+
 // The solve for a block size fixed at compile time: Eigen's fixed-size products for the
 // off-diagonal blocks (its vectorised dot products for the transposed ones), the forward
 // triangular solve by columns (contiguous updates), the backward one by dot products. Measured:
@@ -193,9 +268,9 @@ void SolveBlocks(const std::vector<MatrixXd>& B, int K, int n, double* x, int fi
 bool BandedCholesky::Factor(std::vector<MatrixXd>* blocks, int first) {
   switch (n_) {
     case 10:
-      return FactorBlocks<10>(*blocks, K_, n_, first);
+      return FactorBlocksFixed<10>(*blocks, K_, first);
     case 17:
-      return FactorBlocks<17>(*blocks, K_, n_, first);
+      return FactorBlocksFixed<17>(*blocks, K_, first);
     default:
       return FactorBlocks<0>(*blocks, K_, n_, first);
   }
@@ -371,6 +446,7 @@ SolverReport BandedSolver::Solve(VectorXd* x_inout, const SolverOptions& options
       break;
     }
     bool accepted = false;
+    bool rejected_before = false;
     while (!accepted) {
       if (!ComputeStep(x, lambda, &report.factorizations)) {
         lambda *= nu;
@@ -396,9 +472,9 @@ SolverReport BandedSolver::Solve(VectorXd* x_inout, const SolverOptions& options
       // its cost (one pass instead of a cost pass and, once accepted, a second pass with the
       // Jacobians: the kinematics dominate both). Not for the last iteration, nor when the model
       // predicts a decrease below the stopping tolerance (the solve then ends with this step).
+      const bool model_says_done = predicted < options.function_tolerance * std::max(cost, 1e-300);
       const bool with_normal_equations =
-          it + 1 < options.max_iterations &&
-          predicted >= options.function_tolerance * std::max(cost, 1e-300);
+          it + 1 < options.max_iterations && !model_says_done && !rejected_before;
       const double new_cost = with_normal_equations
                                   ? evaluator_.Evaluate(x_new_, &new_terms, &H_trial_, &g_trial_)
                                   : evaluator_.Evaluate(x_new_, &new_terms);
@@ -434,8 +510,17 @@ SolverReport BandedSolver::Solve(VectorXd* x_inout, const SolverOptions& options
                        "    rejected     lambda %.2e  rho %.3f  predicted %.3e  actual %.3e\n",
                        lambda, rho, predicted, actual);
         }
+        if (model_says_done) {
+          // Even the model's decrease is below the tolerance, and more damping only shrinks it:
+          // an accepted step would end the solve, so the search for one is not worth its
+          // factorizations and evaluations.
+          report.converged = true;
+          report.reason = "predicted cost decrease below tolerance";
+          break;
+        }
         lambda *= nu;
         nu *= 2;
+        rejected_before = true;
         if (lambda > 1e12) break;
       }
     }
