@@ -121,6 +121,15 @@ bool FactorBlocks(std::vector<MatrixXd>& B, int K, int n_runtime, int first) {
 // triangular solve in one pass. Every entry takes its terms in the same order as above, so the
 // factors are the same bit for bit. Measured: K = 102, n = 10: 103 → 71 µs.
 
+// acc −= Σ_{r < count} A_r B(j, r): the products of columns of A with row j of B, in r order.
+template <int N>
+void SubtractProducts(double* acc, const double* A, const double* B, int j, int count) {
+  for (int r = 0; r < count; ++r) {
+    const double b = B[r * N + j];
+    for (int i = 0; i < N; ++i) acc[i] -= A[r * N + i] * b;
+  }
+}
+
 // D ← chol(D − A1 A1ᵀ − A2 A2ᵀ) (lower; A1, A2 may be null); false unless positive definite.
 // Whole columns are computed (vector-wide); only their lower parts are stored.
 template <int N>
@@ -129,17 +138,9 @@ bool FactorDiagonalFixed(double* D, const double* A1, const double* A2) {
   for (int j = 0; j < N; ++j) {
     double* Dj = D + j * N;
     std::copy(Dj, Dj + N, acc);
-    for (const double* A : {A1, A2}) {
-      if (A == nullptr) continue;
-      for (int r = 0; r < N; ++r) {
-        const double a = A[r * N + j];
-        for (int i = 0; i < N; ++i) acc[i] -= A[r * N + i] * a;
-      }
-    }
-    for (int r = 0; r < j; ++r) {
-      const double f = D[r * N + j];
-      for (int i = 0; i < N; ++i) acc[i] -= D[r * N + i] * f;
-    }
+    if (A1 != nullptr) SubtractProducts<N>(acc, A1, A1, j, N);
+    if (A2 != nullptr) SubtractProducts<N>(acc, A2, A2, j, N);
+    SubtractProducts<N>(acc, D, D, j, j);
     const double pivot = acc[j];
     if (!(pivot > 0) || !std::isfinite(pivot)) return false;
     const double l = std::sqrt(pivot), inv = 1.0 / l;
@@ -156,16 +157,8 @@ void FactorOffDiagonalFixed(double* S, const double* A, const double* B, const d
   for (int j = 0; j < N; ++j) {
     double* Sj = S + j * N;
     std::copy(Sj, Sj + N, acc);
-    if (A != nullptr) {
-      for (int r = 0; r < N; ++r) {
-        const double b = B[r * N + j];
-        for (int i = 0; i < N; ++i) acc[i] -= A[r * N + i] * b;
-      }
-    }
-    for (int r = 0; r < j; ++r) {
-      const double f = L[r * N + j];
-      for (int i = 0; i < N; ++i) acc[i] -= S[r * N + i] * f;
-    }
+    if (A != nullptr) SubtractProducts<N>(acc, A, B, j, N);
+    SubtractProducts<N>(acc, S, L, j, j);
     const double inv = 1.0 / L[j * N + j];
     for (int i = 0; i < N; ++i) Sj[i] = acc[i] * inv;
   }
