@@ -1,7 +1,9 @@
 #include "wholebody/problem.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <random>
 
 #include <gmock/gmock.h>
@@ -300,6 +302,64 @@ TEST_P(BandedCholeskyTest, SolvesLikeADenseFactorisation) {
   Eigen::VectorXd x = b;
   chol.Solve(blocks, &x);
   EXPECT_LT((H * x - b).norm(), 1e-10 * b.norm());
+}
+
+// A random symmetric positive-definite matrix with two sub-diagonals of n × n blocks, as blocks.
+Eigen::MatrixXd RandomBanded(int K, int n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<> nd;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(K * n, K * n);
+  for (int i = 0; i < K * n; ++i) {
+    for (int j = 0; j < K * n; ++j) {
+      if (std::abs(i / n - j / n) <= 1) A(i, j) = nd(rng);
+    }
+  }
+  return A * A.transpose() + 5 * Eigen::MatrixXd::Identity(K * n, K * n);
+}
+std::vector<Eigen::MatrixXd> LowerBlocks(const Eigen::MatrixXd& H, int K, int n) {
+  std::vector<Eigen::MatrixXd> blocks(3 * K, Eigen::MatrixXd::Zero(n, n));
+  for (int k = 0; k < K; ++k) {
+    for (int d = 0; d <= 2 && k + d < K; ++d)
+      blocks[Evaluator::BlockIndex(k + d, k)] = H.block((k + d) * n, k * n, n, n);
+  }
+  return blocks;
+}
+
+// The solver refactors only the columns from the first sample with a new hold: a change to the
+// trailing part, refactored from its first column, solves like the whole matrix factored anew.
+TEST_P(BandedCholeskyTest, RefactorsTheTrailingPartFromAColumn) {
+  const int K = 9, n = GetParam(), first = 4;
+  const Eigen::MatrixXd H = RandomBanded(K, n, 3);
+  Eigen::MatrixXd changed = H;
+  changed.bottomRightCorner((K - first) * n, (K - first) * n) +=
+      2 * Eigen::MatrixXd::Identity((K - first) * n, (K - first) * n);
+  std::vector<Eigen::MatrixXd> blocks = LowerBlocks(H, K, n);
+  BandedCholesky chol(K, n);
+  ASSERT_TRUE(chol.Factor(&blocks));
+  const std::vector<Eigen::MatrixXd> fresh = LowerBlocks(changed, K, n);
+  for (int k = first; k < K; ++k) {
+    for (int d = 0; d <= 2 && k + d < K; ++d) {
+      const int b = Evaluator::BlockIndex(k + d, k);
+      blocks[b] = fresh[b];
+    }
+  }
+  ASSERT_TRUE(chol.Factor(&blocks, first));
+  const Eigen::VectorXd b = Eigen::VectorXd::Random(K * n);
+  Eigen::VectorXd x = b;
+  chol.Solve(blocks, &x);
+  EXPECT_LT((changed * x - b).norm(), 1e-10 * b.norm());
+}
+
+TEST_P(BandedCholeskyTest, ReportsAMatrixThatIsNotPositiveDefinite) {
+  const int K = 6, n = GetParam();
+  Eigen::MatrixXd H = RandomBanded(K, n, 4);
+  H(3 * n + n / 2, 3 * n + n / 2) = -1.0;
+  std::vector<Eigen::MatrixXd> blocks = LowerBlocks(H, K, n);
+  BandedCholesky chol(K, n);
+  EXPECT_FALSE(chol.Factor(&blocks));
+  H(3 * n + n / 2, 3 * n + n / 2) = std::numeric_limits<double>::quiet_NaN();
+  blocks = LowerBlocks(H, K, n);
+  EXPECT_FALSE(chol.Factor(&blocks));
 }
 INSTANTIATE_TEST_SUITE_P(BlockSizes, BandedCholeskyTest, ::testing::Values(4, 10, 17));
 
