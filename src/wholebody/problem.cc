@@ -43,6 +43,8 @@ const char* TermName(Term term) {
       return "base_velocity_limit";
     case Term::kApproachGuide:
       return "approach_guide";
+    case Term::kContinuity:
+      return "continuity";
     case Term::kCount:
       break;
   }
@@ -88,6 +90,23 @@ void Problem::Validate() const {
       SAKI_THROW_UNLESS(g.in_frame[p].allFinite() && g.target[p].allFinite(),
                         where + ": point " + std::to_string(p) + " is not finite");
     }
+  }
+  if (continuity) {
+    const Continuity& c = *continuity;
+    SAKI_THROW_UNLESS(static_cast<int>(c.reference.size()) == K(),
+                      "wholebody problem: continuity.reference must have " + std::to_string(K()) +
+                          " configurations, has " + std::to_string(c.reference.size()));
+    for (int k = 0; k < K(); ++k) {
+      SAKI_THROW_UNLESS(c.reference[k].size() == nz && c.reference[k].allFinite(),
+                        "wholebody problem: continuity.reference[" + std::to_string(k) +
+                            "] must have " + std::to_string(nz) + " finite entries");
+    }
+    SAKI_THROW_UNLESS(c.first >= 1 && c.last <= K() - 2,
+                      "wholebody problem: continuity rows " + std::to_string(c.first) + " … " +
+                          std::to_string(c.last) + " outside 1 … " + std::to_string(K() - 2));
+    SAKI_THROW_UNLESS(std::isfinite(c.weight) && c.weight >= 0,
+                      "wholebody problem: continuity.weight " + std::to_string(c.weight) +
+                          " must be finite and non-negative");
   }
   for (const auto& pair : self_pairs) {
     SAKI_THROW_UNLESS(pair[0] >= 0 && pair[1] >= 0 && pair[0] < static_cast<int>(spheres.size()) &&
@@ -646,6 +665,21 @@ double Evaluator::Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* 
       const double r = c[0] * x[(k - 1) * n + i] + c[1] * x[k * n + i] + c[2] * x[(k + 1) * n + i];
       add_cost(Term::kAcceleration, r * r);
       sink.Scalar(Term::kAcceleration, i, k - 1, 3, c, r);
+    }
+    if (P.continuity && P.continuity->weight > 0) {
+      const Continuity& cont = *P.continuity;
+      const double wc = cont.weight / model.max_acceleration()[P.dofs[i]];
+      const int dof = P.dofs[i];
+      for (int k = lo(std::max(cont.first, std::max(1, F - 1)), 1); k < hi(cont.last + 1, 1); ++k) {
+        const double h1 = P.t[k] - P.t[k - 1], h2 = P.t[k + 1] - P.t[k];
+        const double c[3] = {wc * 2 / (h1 * (h1 + h2)), -wc * 2 / (h1 * h2),
+                             wc * 2 / (h2 * (h1 + h2))};
+        const double r = c[0] * (x[(k - 1) * n + i] - cont.reference[k - 1][dof]) +
+                         c[1] * (x[k * n + i] - cont.reference[k][dof]) +
+                         c[2] * (x[(k + 1) * n + i] - cont.reference[k + 1][dof]);
+        add_cost(Term::kContinuity, r * r);
+        sink.Scalar(Term::kContinuity, i, k - 1, 3, c, r);
+      }
     }
     if (!base && w.posture > 0) {
       for (int k = lo(F, 0); k < hi(K, 0); ++k) {

@@ -39,6 +39,7 @@ enum class Term {
   /// weak TCP pose targets that extend the straight final approach back into the free approach
   /// (the gripper comes in from behind the pre-grasp, turned as it will grasp); not measured
   kApproachGuide,
+  kContinuity,  ///< a replacement plan's deviation from its source, smooth after the boundary
   kCount
 };
 inline constexpr int kTermCount = static_cast<int>(Term::kCount);
@@ -108,6 +109,19 @@ struct Weights {
   double base_velocity_limit = 10.0;  ///< [s/m] beyond the limit
 };
 
+/// A replacement plan's continuity with its source (Replan): the robot arrives at the boundary
+/// moving along the source path and can bend away from it only as fast as its acceleration
+/// limits allow, so over the rows centred at samples `first` … `last` the deviation from the
+/// source, δ = z − reference, enters by its acceleration by finite differences, per coordinate
+/// over that coordinate's acceleration limit. Keeping the source costs nothing; a revision that
+/// starts with a kink (a few millimetres from one sample to the next at speed are enough for the
+/// base) costs as much as it would take to follow.
+struct Continuity {
+  std::vector<Eigen::VectorXd> reference;  ///< K full configurations: the source path
+  int first = 1, last = 0;                 ///< rows centred at samples first … last
+  double weight = 0;                       ///< on δ̈ / limit (dimensionless)
+};
+
 struct Problem {
   /// Sphere groups (bit indices). Shoulders: arm parts with fewer than three arm joints in their
   /// chain, next to the torso by construction.
@@ -125,6 +139,7 @@ struct Problem {
   std::vector<Box> body_boxes;                 ///< base frame (chassis, torso): against arm spheres
   std::vector<std::array<int, 2>> self_pairs;  ///< sphere index pairs (different arms)
   std::optional<ViewGoal> view;
+  std::optional<Continuity> continuity;
   Eigen::VectorXd posture;  ///< full z whose arm entries are the rest posture
   Weights weights;
   double clearance_margin = 0.03;  ///< [m]

@@ -346,8 +346,11 @@ double SegmentExcursion(double q0, double q1, double v0, double v1, double h) {
 }  // namespace
 
 RetimeResult Retime(const std::vector<VectorXd>& q, const VectorXd& vmax, const VectorXd& amax,
-                    const VectorXd& v_start) {
+                    const VectorXd& v_start, double start_allowance) {
   CheckInput(q, vmax, amax, v_start);
+  SAKI_THROW_UNLESS(std::isfinite(start_allowance) && start_allowance >= 1,
+                    "retime: start_allowance " + std::to_string(start_allowance) +
+                        " must be finite and at least 1");
   const int N = static_cast<int>(q.size()), D = static_cast<int>(vmax.size());
   double start_speed = 0;
   const Path path = MakePath(q, vmax, v_start, &start_speed);
@@ -383,12 +386,14 @@ RetimeResult Retime(const std::vector<VectorXd>& q, const VectorXd& vmax, const 
   // Largest limit ratio of segment i (1 = at a limit); acceleration ratios as square roots, the
   // factor by which time would have to stretch.
   const double safety = 1.0 - 1e-10;
-  VectorXd inv_v(D), inv_a(D);
+  VectorXd inv_v(D), inv_a(D), inv_a_start(D);
   for (int j = 0; j < D; ++j) {
     inv_v[j] = 1.0 / (vmax[j] * safety);
     inv_a[j] = 1.0 / (amax[j] * safety);
+    inv_a_start[j] = inv_a[j] / start_allowance;
   }
   auto segment_ratio = [&](int i) {
+    const VectorXd& inv_acc = i == 0 ? inv_a_start : inv_a;
     const double inv_h = 1.0 / h[i];
     const VectorXd &q0 = q[i], &q1 = q[i + 1], &v0 = out.velocity[i], &v1 = out.velocity[i + 1];
     double v_ratio = 0, a_ratio = 0;
@@ -396,7 +401,7 @@ RetimeResult Retime(const std::vector<VectorXd>& q, const VectorXd& vmax, const 
       double vp, ap;
       SegmentExtremes(q0[j], q1[j], v0[j], v1[j], inv_h, &vp, &ap);
       v_ratio = std::max(v_ratio, vp * inv_v[j]);
-      a_ratio = std::max(a_ratio, ap * inv_a[j]);
+      a_ratio = std::max(a_ratio, ap * inv_acc[j]);
     }
     return std::max(v_ratio, std::sqrt(a_ratio));
   };

@@ -33,11 +33,14 @@ struct RetimeResult {
 };
 
 /// Throws saki::Error on fewer than two waypoints, mismatched sizes, non-positive limits, a start
-/// velocity beyond the limits, or non-finite values. Consecutive equal waypoints are kept as a
-/// pause at rest.
+/// velocity beyond the limits, a `start_allowance` below 1, or non-finite values. Consecutive
+/// equal waypoints are kept as a pause at rest. The first segment may accelerate up to
+/// `start_allowance` × max_acceleration: a caller that plans within a reserve of the robot's
+/// limits lets a moving start use it (the profile is planned within max_acceleration; the cubic
+/// from a given start velocity does not quite follow it).
 RetimeResult Retime(const std::vector<Eigen::VectorXd>& waypoints,
                     const Eigen::VectorXd& max_velocity, const Eigen::VectorXd& max_acceleration,
-                    const Eigen::VectorXd& start_velocity);
+                    const Eigen::VectorXd& start_velocity, double start_allowance = 1.0);
 
 /// The time-optimal duration of the same C¹ path on a grid `subdivisions` times finer (TOPP-RA,
 /// start at rest or at `start_velocity` projected on the path, end at rest): the reference retimed

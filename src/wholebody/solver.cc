@@ -466,6 +466,9 @@ SolverReport BandedSolver::Solve(VectorXd* x_inout, const SolverOptions& options
       // Jacobians: the kinematics dominate both). Not for the last iteration, nor when the model
       // predicts a decrease below the stopping tolerance (the solve then ends with this step).
       const bool model_says_done = predicted < options.function_tolerance * std::max(cost, 1e-300);
+      // (A step the model does not expect to lower the cost at all is not the same: more damping
+      // turns it toward the gradient, which does.)
+      const bool small_but_downhill = predicted > 0 && model_says_done;
       const bool with_normal_equations =
           it + 1 < options.max_iterations && !model_says_done && !rejected_before;
       const double new_cost = with_normal_equations
@@ -503,7 +506,7 @@ SolverReport BandedSolver::Solve(VectorXd* x_inout, const SolverOptions& options
                        "    rejected     lambda %.2e  rho %.3f  predicted %.3e  actual %.3e\n",
                        lambda, rho, predicted, actual);
         }
-        if (model_says_done) {
+        if (small_but_downhill) {
           // Even the model's decrease is below the tolerance, and more damping only shrinks it:
           // an accepted step would end the solve, so the search for one is not worth its
           // factorizations and evaluations.

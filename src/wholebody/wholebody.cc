@@ -313,11 +313,14 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
 robot::TimedPlan TimePath(const robot::Model& model, const std::vector<VectorXd>& z,
                           const std::vector<GripperEvent>& gripper, const VectorXd& start_velocity,
                           double gripper_dwell, std::vector<int>* plan_index,
-                          RetimeResult* first_piece) {
+                          RetimeResult* first_piece, double acceleration_reserve) {
   const int K = static_cast<int>(z.size());
   SAKI_THROW_UNLESS(K >= 2, "TimePath: needs at least two samples");
   SAKI_THROW_UNLESS(std::isfinite(gripper_dwell) && gripper_dwell >= 0,
                     "TimePath: gripper_dwell must be finite and ≥ 0");
+  SAKI_THROW_UNLESS(acceleration_reserve >= 0 && acceleration_reserve < 1,
+                    "TimePath: acceleration_reserve " + std::to_string(acceleration_reserve) +
+                        " must be in [0, 1)");
   VectorXd vmax = model.max_velocity(), amax = model.max_acceleration();
   // World-frame base rates: each within min(vx, vy)/√2 keeps the speed within both base-frame
   // limits whatever the heading.
@@ -325,6 +328,8 @@ robot::TimedPlan TimePath(const robot::Model& model, const std::vector<VectorXd>
   const double a_planar = std::min(amax[0], amax[1]) / std::numbers::sqrt2;
   vmax[0] = vmax[1] = v_planar;
   amax[0] = amax[1] = a_planar;
+  amax *= 1 - acceleration_reserve;
+  const double start_allowance = 1 / (1 - acceleration_reserve);
   // Pieces between the gripper commands after the first sample: each ends at rest.
   std::vector<int> stops;
   for (const GripperEvent& e : gripper) {
@@ -350,7 +355,7 @@ robot::TimedPlan TimePath(const robot::Model& model, const std::vector<VectorXd>
   std::vector<VectorXd> piece;
   for (const int end : stops) {
     piece.assign(z.begin() + begin, z.begin() + end + 1);
-    const RetimeResult r = Retime(piece, vmax, amax, v0);
+    const RetimeResult r = Retime(piece, vmax, amax, v0, begin == 0 ? start_allowance : 1.0);
     if (first_piece != nullptr && begin == 0) *first_piece = r;
     const double t0 = plan.t.back();
     for (int i = 1; i <= end - begin; ++i) {
@@ -451,8 +456,9 @@ InvocationPlan Solve(const robot::Model& model, const grounding::InvocationTarge
   }
   best.summary.candidates_tried = tried;
   const auto t_retime = std::chrono::steady_clock::now();
-  best.plan = TimePath(model, best.z, best.problem.gripper, VectorXd::Zero(model.nz()),
-                       options.gripper_dwell, &best.plan_index);
+  best.plan =
+      TimePath(model, best.z, best.problem.gripper, VectorXd::Zero(model.nz()),
+               options.gripper_dwell, &best.plan_index, nullptr, options.acceleration_reserve);
   best.summary.retime_seconds = Seconds(t_retime);
   best.summary.build_seconds = t_build;
   best.summary.seed_seconds = t_seed;
@@ -492,6 +498,14 @@ InvocationPlan Replan(const robot::Model& model, const InvocationPlan& source,
   P.z_init = source.z;  // warm start; samples up to the boundary stay exactly as they were
   P.t = source.problem.problem.t;
   P.fixed_prefix = boundary + 1;
+  if (options.replan_continuity_weight > 0) {
+    Continuity c;
+    c.reference = source.z;
+    c.first = std::max(1, boundary);
+    c.last = K - 2;
+    c.weight = options.replan_continuity_weight;
+    P.continuity = std::move(c);
+  }
   P.Validate();
   out.summary.build_seconds = Seconds(t0);
   t0 = std::chrono::steady_clock::now();
@@ -520,8 +534,9 @@ InvocationPlan Replan(const robot::Model& model, const InvocationPlan& source,
   }
   std::vector<int> rest_index;
   RetimeResult first_piece;
-  const robot::TimedPlan tail = TimePath(model, rest, rest_gripper, source.plan.zdot[pb],
-                                         options.gripper_dwell, &rest_index, &first_piece);
+  const robot::TimedPlan tail =
+      TimePath(model, rest, rest_gripper, source.plan.zdot[pb], options.gripper_dwell, &rest_index,
+               &first_piece, options.acceleration_reserve);
   if (out.summary.status == Status::kOk &&
       first_piece.start_excursion > options.max_start_excursion) {
     out.summary.status = Status::kTimingInfeasible;

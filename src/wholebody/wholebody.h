@@ -112,6 +112,15 @@ struct SolveOptions {
   /// them left the closed-loop success unchanged (S4 13/15, L1 12/15 at 0.05): the executive
   /// keeps its source plan and replans again from a later boundary.
   double max_start_excursion = 0.05;
+  /// A replacement plan's continuity with its source (Continuity: the deviation's acceleration
+  /// over each coordinate's limit, on every row after the boundary); 0: not weighed.
+  double replan_continuity_weight = 3.0;
+  /// The fraction of each acceleration limit that plans leave unused (their profiles are planned
+  /// within (1 − reserve) × the limit). A time-optimal plan rides its limits, so a replacement
+  /// plan that bends from it at a boundary where the robot is at a limit would need more than
+  /// the limit; the first segment of a replacement plan may use the reserve (Retime's
+  /// `start_allowance`).
+  double acceleration_reserve = 0.1;
 };
 
 /// The solved path of one invocation, before and after retiming.
@@ -149,11 +158,14 @@ InvocationPlan Replan(const robot::Model& model, const InvocationPlan& source,
 /// The plan comes to rest at every gripper command after the first sample and dwells there for
 /// `gripper_dwell` seconds (the sample is repeated); `plan_index` receives, per path sample, its
 /// index in the plan. `first_piece`, if given, receives the first piece's retiming (its
-/// `start_excursion` says whether the start velocity left the path).
+/// `start_excursion` says whether the start velocity left the path). Profiles use
+/// (1 − `acceleration_reserve`) of each acceleration limit; the first segment from a moving
+/// start may use the whole limit (SolveOptions::acceleration_reserve).
 robot::TimedPlan TimePath(const robot::Model& model, const std::vector<Eigen::VectorXd>& z,
                           const std::vector<GripperEvent>& gripper,
                           const Eigen::VectorXd& start_velocity, double gripper_dwell,
-                          std::vector<int>* plan_index, RetimeResult* first_piece = nullptr);
+                          std::vector<int>* plan_index, RetimeResult* first_piece = nullptr,
+                          double acceleration_reserve = 0.0);
 
 /// Seeds `problem->z_init` sample by sample: from the first goal on, each sample minimises its
 /// own goals, the posture, self-clearance and the smoothness terms against the two samples before

@@ -77,6 +77,17 @@ Problem EveryTerm(int K, std::uint64_t seed, double base_step = 0.3) {
                     Vector3d(3, 1, 0.5), 0.1};
   P.clearance_margin = 0.3;  // wide, so that many pairs are active
   P.weights.base_velocity_limit = 5.0;
+  // A source path a little off the initial one, weighed from sample 1 on (every row).
+  Continuity c;
+  for (int k = 0; k < K; ++k) {
+    Eigen::VectorXd z = P.z_init[k];
+    for (int i = 0; i < model.nz(); ++i) z[i] += 0.02 * u(rng);
+    c.reference.push_back(z);
+  }
+  c.first = 1;
+  c.last = K - 2;
+  c.weight = 3.0;
+  P.continuity = std::move(c);
   return P;
 }
 

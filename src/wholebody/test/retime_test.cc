@@ -139,6 +139,36 @@ TEST(RetimeTest, ErrorsNameTheProblem) {
   EXPECT_THAT([&] { Retime(q, VectorXd::Ones(2), VectorXd::Ones(2), VectorXd::Constant(2, 3.0)); },
               ::testing::ThrowsMessage<Error>(
                   ::testing::HasSubstr("start velocity 3.000000 of coordinate 0 exceeds")));
+  EXPECT_THAT(
+      [&] { Retime(q, VectorXd::Ones(2), VectorXd::Ones(2), VectorXd::Zero(2), 0.5); },
+      ::testing::ThrowsMessage<Error>(::testing::HasSubstr("start_allowance 0.500000 must be")));
+}
+
+// From a moving start the first segment may use `start_allowance` × the acceleration limit, the
+// rest of the plan stays within the limit itself; with an allowance of 1 everything does.
+TEST(RetimeTest, TheFirstSegmentMayUseTheStartAllowance) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<> u(-1, 1);
+  const int D = 4;
+  const VectorXd vmax = VectorXd::Constant(D, 1.0), amax = VectorXd::Constant(D, 2.0);
+  int used = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    auto random = [&] { return VectorXd(VectorXd::NullaryExpr(D, [&] { return u(rng); })); };
+    std::vector<VectorXd> q(6, VectorXd::Zero(D));
+    for (int i = 1; i < 6; ++i) q[i] = q[i - 1] + 0.2 * random();
+    const VectorXd v0 = 0.8 * (q[1] - q[0]).normalized() + 0.1 * random();
+    const RetimeResult r = Retime(q, vmax, amax, v0.cwiseMax(-0.9).cwiseMin(0.9), 1.25);
+    for (std::size_t i = 0; i + 1 < q.size(); ++i) {
+      const double h = r.t[i + 1] - r.t[i];
+      const VectorXd d = q[i + 1] - q[i];
+      const VectorXd a0 = (6 * d - 4 * h * r.velocity[i] - 2 * h * r.velocity[i + 1]) / (h * h);
+      const VectorXd a1 = (-6 * d + 2 * h * r.velocity[i] + 4 * h * r.velocity[i + 1]) / (h * h);
+      const double ratio = std::max(a0.cwiseAbs().maxCoeff(), a1.cwiseAbs().maxCoeff()) / 2.0;
+      ASSERT_LE(ratio, (i == 0 ? 1.25 : 1.0) * (1 + 1e-9)) << "trial " << trial << " segment " << i;
+      used += i == 0 && ratio > 1 + 1e-9;
+    }
+  }
+  std::printf("first segments beyond the limit itself: %d of 500\n", used);
 }
 
 }  // namespace
