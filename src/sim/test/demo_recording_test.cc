@@ -214,15 +214,37 @@ std::string TextWithoutSource(const fs::path& file) {
 }
 
 // Seed 1 at 640 x 480 and 30 Hz is also the recording the bundled can track was recovered from
-// (scripts/regenerate-assets.sh): recovering it again gives that track exactly.
+// (scripts/regenerate-assets.sh): recovering it again gives that track. Bit for bit on the
+// machine that wrote it; elsewhere the last bits of the arithmetic may differ (the libraries pick
+// code paths by CPU: measured 2026-12-21, the positions of the frames at rest differed by 3e-15
+// m), and the robust fits of a few poorly constrained frames (the can inside the bin) amplify
+// that to millimetres — so the frames, their flags and the poses are compared, not the text.
 TEST(DemoRecordingSlowTest, RecoveredCanTrackWithinOneCentimetreAndItsPhasesFound) {
   const perception::ObjectTrack track =
       CheckRecovery("can_disposal", 1, "can_0", "bin_0", 30, true);
   const fs::path dir = TestDir("bundled");
   fs::create_directories(dir);
   perception::SaveTrack(dir / "recovered.track.json", track);
-  EXPECT_EQ(TextWithoutSource(dir / "recovered.track.json"),
-            TextWithoutSource(core::AssetPath("demos/can_disposal.track.json")))
+  const bool identical = TextWithoutSource(dir / "recovered.track.json") ==
+                         TextWithoutSource(core::AssetPath("demos/can_disposal.track.json"));
+  const perception::ObjectTrack bundled =
+      perception::LoadTrack(core::AssetPath("demos/can_disposal.track.json"));
+  ASSERT_EQ(track.frames.size(), bundled.frames.size())
+      << "assets/demos/can_disposal.track.json is not what the code recovers from its recording";
+  for (std::size_t k = 0; k < track.frames.size(); ++k) {
+    EXPECT_EQ(track.frames[k].t, bundled.frames[k].t) << "frame " << k;
+    EXPECT_EQ(track.frames[k].measured, bundled.frames[k].measured) << "frame " << k;
+    EXPECT_EQ(track.frames[k].rotation, bundled.frames[k].rotation) << "frame " << k;
+  }
+  const perception::TrackErrors d = perception::CompareTracks(track, bundled);
+  std::printf(
+      "  against the bundled track: %s; position RMSE %.2g mm (max %.2g), axis RMSE %.2g deg\n",
+      identical ? "identical" : "not bit for bit", 1e3 * d.position_rmse, 1e3 * d.position_max,
+      d.axis_rmse_deg);
+  EXPECT_EQ(d.observability_mismatches, 0);
+  EXPECT_LT(d.position_rmse, 0.003);
+  EXPECT_LT(d.position_max, 0.01);
+  EXPECT_LT(d.axis_rmse_deg, 2.0)
       << "assets/demos/can_disposal.track.json is not what the code recovers from its recording";
 }
 
