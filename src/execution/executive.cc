@@ -418,7 +418,24 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
                    .Add("max_position_error", replan.summary.max_position_error)
                    .Add("max_angle_error", replan.summary.max_angle_error)
                    .Add("ms", ms));
-    if (replan.summary.status != wholebody::Status::kOk) {
+    // Short of the revised targets, but nearer to them than the active plan (which still aims
+    // where the destination was): better than keeping it, when the robot can follow it and it
+    // stays clear of the scene.
+    bool closer = false;
+    double active_error = 0;
+    if (replan.summary.status == wholebody::Status::kUnreachable) {
+      wholebody::Summary active_summary;
+      wholebody::MeasureErrors(replan.problem, source.z, &active_summary, boundary + 1);
+      active_error = active_summary.max_position_error;
+      closer = AdoptsShortReplan(replan.summary, active_error, options_);
+    }
+    if (closer) {
+      log_.Write(LogRecord("replan_adopted_short", state.time)
+                     .Add("invocation", inv.id)
+                     .Add("max_position_error", replan.summary.max_position_error)
+                     .Add("active_plan_error", active_error));
+    }
+    if (replan.summary.status != wholebody::Status::kOk && !closer) {
       ++result.replans_failed;
       if (++failures >= options_.replan_failures_allowed && !replans_exhausted) {
         // The budget is spent: the accepted plan runs to its end unrevised.
@@ -452,6 +469,15 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
   KeyMoment(state, inv.id + " done");
   log_.Write(LogRecord("invocation", robot_.now()).Add("completed", inv.id));
   return "";
+}
+
+bool AdoptsShortReplan(const wholebody::Summary& replan, double active_error,
+                       const ExecutiveOptions& options) {
+  return replan.status == wholebody::Status::kUnreachable && options.adopt_closer_replans >= 0 &&
+         replan.max_penetration <= options.solve.penetration_tolerance &&
+         replan.start_excursion <= options.solve.max_start_excursion &&
+         replan.max_angle_error <= options.solve.angle_tolerance &&
+         replan.max_position_error + options.adopt_closer_replans < active_error;
 }
 
 RunResult Executive::Run(const assembly::Goal& goal,

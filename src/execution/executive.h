@@ -34,6 +34,11 @@ struct ExecutiveOptions {
   /// Consecutive failed replans after which an invocation stops revising its plan (the accepted
   /// plan runs on unrevised; the log says so).
   int replan_failures_allowed = 20;
+  /// A replan that ends short of its revised targets (kUnreachable) still replaces the active
+  /// plan when it is clear of the scene, followable from the boundary, and nearer to those
+  /// targets than the active plan is, by at least this [m]: the active plan was made for where
+  /// the destination was, and misses where it is now by the whole shift. Negative: never.
+  double adopt_closer_replans = 0.002;
   /// [m] a gripper that settles closed below this opening holds nothing (a missed grasp or a
   /// drop).
   double empty_grip = 0.004;
@@ -59,6 +64,14 @@ struct ExecutiveOptions {
     return e;
   }
 };
+
+/// Whether a replan that ends short of its revised targets (`unreachable`) still replaces the
+/// active plan: clear of the scene (ExecutiveOptions::solve's penetration tolerance), followable
+/// from the boundary (Summary::start_excursion within max_start_excursion), its orientations
+/// met (angle tolerance), and nearer to the revised targets than the active plan — whose largest
+/// position error against them is `active_error` [m] — by ExecutiveOptions::adopt_closer_replans.
+bool AdoptsShortReplan(const wholebody::Summary& replan, double active_error,
+                       const ExecutiveOptions& options);
 
 /// How a run ended.
 struct RunResult {

@@ -537,6 +537,7 @@ InvocationPlan Replan(const robot::Model& model, const InvocationPlan& source,
   const robot::TimedPlan tail =
       TimePath(model, rest, rest_gripper, source.plan.zdot[pb], options.gripper_dwell, &rest_index,
                &first_piece, options.acceleration_reserve);
+  out.summary.start_excursion = first_piece.start_excursion;
   if (out.summary.status == Status::kOk &&
       first_piece.start_excursion > options.max_start_excursion) {
     out.summary.status = Status::kTimingInfeasible;

@@ -48,6 +48,10 @@ struct Summary {
   int max_penetration_sample = -1;
   std::string max_penetration_what;  ///< "sphere in entity"
   double max_bound_violation = 0;    ///< [rad or m] by construction 0
+  /// A replacement plan's: how far its first segment carries a coordinate past the next sample
+  /// (RetimeResult::start_excursion; above SolveOptions::max_start_excursion the robot cannot
+  /// follow it: kTimingInfeasible when the plan is otherwise ok); 0 for other plans.
+  double start_excursion = 0;
   int candidates_tried = 0;
   /// The kept candidate guides its free approach onto the approach line (BuildOptions::
   /// guide_samples); false: the unguided fallback, tried when no guided candidate was feasible.

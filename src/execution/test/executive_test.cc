@@ -312,6 +312,36 @@ TEST(ExecutiveTest, AScriptedBinShiftRetargetsTheActivatedPlanAndKeepsTheCommitt
   std::printf("outcome: %s\n", r.completed ? "completed" : r.failure.c_str());
 }
 
+// A replan short of its revised targets replaces the active plan only when it is nearer to them
+// (by the margin), clear of the scene, followable from the boundary and meets the orientations;
+// never when the option is negative, and a replan of another status is not judged here.
+TEST(ExecutiveTest, AShortReplanIsAdoptedOnlyWhenNearerClearAndFollowable) {
+  ExecutiveOptions o;
+  wholebody::Summary short_one;
+  short_one.status = wholebody::Status::kUnreachable;
+  short_one.max_position_error = 0.008;
+  short_one.max_angle_error = 0.01;
+  short_one.max_penetration = 0.0;
+  short_one.start_excursion = 0.01;
+  EXPECT_TRUE(AdoptsShortReplan(short_one, 0.03, o));    // the active plan misses by 3 cm
+  EXPECT_FALSE(AdoptsShortReplan(short_one, 0.009, o));  // within the margin: keep the active
+  wholebody::Summary s = short_one;
+  s.max_penetration = o.solve.penetration_tolerance + 0.001;
+  EXPECT_FALSE(AdoptsShortReplan(s, 0.03, o)) << "in collision";
+  s = short_one;
+  s.start_excursion = o.solve.max_start_excursion + 0.01;
+  EXPECT_FALSE(AdoptsShortReplan(s, 0.03, o)) << "not followable";
+  s = short_one;
+  s.max_angle_error = o.solve.angle_tolerance + 0.01;
+  EXPECT_FALSE(AdoptsShortReplan(s, 0.03, o)) << "orientation off";
+  s = short_one;
+  s.status = wholebody::Status::kNotConverged;
+  EXPECT_FALSE(AdoptsShortReplan(s, 0.03, o));
+  ExecutiveOptions never = o;
+  never.adopt_closer_replans = -1;
+  EXPECT_FALSE(AdoptsShortReplan(short_one, 0.03, never));
+}
+
 // A run killed mid-way leaves a log whose every line is a complete record (written and flushed
 // record by record), and `saki log plot` draws it.
 TEST(ExecutiveTest, AKilledRunsLogParsesUpToItsLastRecord) {

@@ -233,11 +233,39 @@ TEST(ReplanTest, AMotionTheRevisedPathCannotAbsorbIsReported) {
               ::testing::HasSubstr("sample " + std::to_string(boundary) + " (the boundary)"));
   EXPECT_THAT(replan.summary.message, ::testing::HasSubstr("left_j"));
   for (int k = 0; k <= boundary; ++k) ASSERT_EQ(replan.z[k], rev.source.z[k]) << "sample " << k;
+  EXPECT_GT(replan.summary.start_excursion, uncapped.max_start_excursion);
   // Allowed any excursion, the same replan is ok: only the timing judgement differs.
   uncapped.max_start_excursion = std::numeric_limits<double>::infinity();
   EXPECT_EQ(Replan(model, rev.source, rev.revised.targets, rev.task.scene, boundary, uncapped)
                 .summary.status,
             Status::kOk);
+}
+
+// A destination moved beyond what the path can reach from the boundary (the bin 0.5 m away): the
+// replan is `unreachable` and names the sample and the shortfall; its summary still says how far
+// its first segment strays (the executive adopts a short replan that is nearer to the revised
+// targets than its source, clear and followable), and the source, measured against the revised
+// targets, is farther from them than the replan.
+TEST(ReplanTest, AnUnreachableRevisionIsReportedWithItsTimingAndIsNearerThanItsSource) {
+  const robot::Model& model = testing::BundledRobot();
+  const CanRevision rev = ReviseCanDisposal(Eigen::Vector2d(0.5, 0.0));
+  ASSERT_EQ(rev.source.summary.status, Status::kOk) << rev.source.summary.message;
+  SolveOptions options;
+  options.replan_iterations = 0;  // to convergence, as the executive does after a real-time one
+  const InvocationPlan replan =
+      Replan(model, rev.source, rev.revised.targets, rev.task.scene, rev.boundary, options);
+  std::printf("replan: %s, first segment excursion %.4f\n", replan.summary.message.c_str(),
+              replan.summary.start_excursion);
+  EXPECT_EQ(replan.summary.status, Status::kUnreachable);
+  EXPECT_THAT(replan.summary.message, ::testing::HasSubstr("short of its target"));
+  EXPECT_GT(replan.summary.max_position_error, options.position_tolerance);
+  EXPECT_GE(replan.summary.start_excursion, 0.0);
+  EXPECT_TRUE(std::isfinite(replan.summary.start_excursion));
+  Summary source_error;
+  MeasureErrors(replan.problem, rev.source.z, &source_error, rev.boundary + 1);
+  std::printf("source against the revised targets: %.3f m; replan %.3f m\n",
+              source_error.max_position_error, replan.summary.max_position_error);
+  EXPECT_GT(source_error.max_position_error, replan.summary.max_position_error);
 }
 
 // The same revisions with the defaults — plans within 90 % of the acceleration limits, the
