@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <optional>
 
 #include "core/error.h"
@@ -423,7 +424,8 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
     // stays clear of the scene.
     bool closer = false;
     double active_error = 0;
-    if (replan.summary.status == wholebody::Status::kUnreachable) {
+    // (The active plan is measured only when the rest of the rule already holds.)
+    if (AdoptsShortReplan(replan.summary, std::numeric_limits<double>::infinity(), options_)) {
       wholebody::Summary active_summary;
       wholebody::MeasureErrors(replan.problem, source.z, &active_summary, boundary + 1);
       active_error = active_summary.max_position_error;
