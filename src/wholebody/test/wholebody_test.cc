@@ -243,9 +243,10 @@ TEST(ReplanTest, AMotionTheRevisedPathCannotAbsorbIsReported) {
 
 // A destination moved beyond what the path can reach from the boundary (the bin 0.5 m away): the
 // replan is `unreachable` and names the sample and the shortfall; its summary still says how far
-// its first segment strays (the executive adopts a short replan that is nearer to the revised
-// targets than its source, clear and followable), and the source, measured against the revised
-// targets, is farther from them than the replan.
+// its first segment strays (measured, not the default 0: the executive adopts a short replan only
+// when it is followable, clear and nearer to the revised targets than its source — this one, with
+// the chassis in the bin, it would not), and the source, measured against the revised targets, is
+// farther from them than the replan.
 TEST(ReplanTest, AnUnreachableRevisionIsReportedWithItsTimingAndIsNearerThanItsSource) {
   const robot::Model& model = testing::BundledRobot();
   const CanRevision rev = ReviseCanDisposal(Eigen::Vector2d(0.5, 0.0));
@@ -259,7 +260,7 @@ TEST(ReplanTest, AnUnreachableRevisionIsReportedWithItsTimingAndIsNearerThanItsS
   EXPECT_EQ(replan.summary.status, Status::kUnreachable);
   EXPECT_THAT(replan.summary.message, ::testing::HasSubstr("short of its target"));
   EXPECT_GT(replan.summary.max_position_error, options.position_tolerance);
-  EXPECT_GE(replan.summary.start_excursion, 0.0);
+  EXPECT_GT(replan.summary.start_excursion, 0.0);  // retimed from the moving boundary
   EXPECT_TRUE(std::isfinite(replan.summary.start_excursion));
   Summary source_error;
   MeasureErrors(replan.problem, rev.source.z, &source_error, rev.boundary + 1);
