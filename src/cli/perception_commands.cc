@@ -221,6 +221,13 @@ void AddRecover(CLI::App& app) {
     for (const perception::RestingSpan& rest : r.resting) {
       std::printf("  at rest %.2f-%.2f s (%d frames pooled)%s\n", rest.begin, rest.end, rest.frames,
                   rest.support.empty() ? "" : (", on " + rest.support).c_str());
+      if (rest.set_down.stay > 0) {
+        const Eigen::Vector3d mm = -1000 * rest.set_down.offset;  // what the held fits read
+        std::printf(
+            "  set down there: %d frames held there set onto the rest (they read (%.1f, "
+            "%.1f, %.1f) mm off), %d arriving shifted\n",
+            rest.set_down.stay, mm.x(), mm.y(), mm.z(), rest.set_down.shifted);
+      }
     }
     if (r.transport) {
       std::printf("  rigid transport %.2f-%.2f s\n", r.transport->first, r.transport->second);

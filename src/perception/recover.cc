@@ -1659,7 +1659,8 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
     if (!spans[0].empty() && !spans[1].empty() && spans[1].front() <= spans[0].back()) {
       spans[1].clear();
     }
-    for (const std::vector<std::size_t>& span : spans) {
+    for (int i = 0; i < 2; ++i) {
+      const std::vector<std::size_t>& span = spans[i];
       if (static_cast<int>(span.size()) < kMinRestingFrames) continue;
       std::vector<Pose> poses;
       for (const std::size_t k : span) poses.push_back(chosen_pose[k]);
@@ -1672,8 +1673,15 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
           frames[k].orientation = Eigen::Quaterniond(rest.pose.R).normalized();
         }
       }
-      out.resting.push_back({frames[span.front()].t, frames[span.back()].t,
-                             static_cast<int>(span.size()), rest.support});
+      RestingSpan report{frames[span.front()].t,
+                         frames[span.back()].t,
+                         static_cast<int>(span.size()),
+                         rest.support,
+                         {}};
+      if (i == 1) {
+        report.set_down = SetDownOntoRest(frames, in_contact, span.front());
+      }
+      out.resting.push_back(report);
     }
   }
   // --- smoothing: each measured frame's cylinder axis becomes the mean of the sign-aligned axes
@@ -1862,6 +1870,58 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   out.read_seconds = depth.read_seconds();
   out.depth_seconds -= out.read_seconds;
   out.fit_seconds = Seconds(start) - out.depth_seconds - out.read_seconds;
+  return out;
+}
+
+SetDown SetDownOntoRest(std::vector<TrackFrame>& frames, const std::vector<bool>& touched,
+                        std::size_t rest_first) {
+  SAKI_THROW_UNLESS(rest_first < frames.size() && touched.size() == frames.size(),
+                    "SetDownOntoRest: rest_first or touched does not match the frames");
+  const TrackFrame rest_frame = frames[rest_first];
+  const Vector3d rest = rest_frame.position;
+  constexpr double kBlend = 0.05;  // [m] where the arrival's shift has faded to none
+  SetDown out;
+  std::size_t away = 0;  // measured frames in a row kMovedDistance or more from the rest
+  std::size_t first = rest_first;
+  for (std::size_t k = rest_first; k-- > 0;) {
+    if (!frames[k].measured) continue;
+    if ((frames[k].position - rest).norm() < kMovedDistance) {
+      away = 0;
+      first = k;
+    } else if (++away == 2) {
+      break;
+    }
+  }
+  std::vector<std::size_t> stay;
+  int held = 0;
+  for (std::size_t k = first; k < rest_first; ++k) {
+    if (!frames[k].measured) continue;
+    stay.push_back(k);
+    held += touched[k] ? 1 : 0;
+  }
+  if (held < kMinRestingFrames) return out;
+  std::vector<double> xs, ys, zs;
+  for (const std::size_t k : stay) {
+    xs.push_back(frames[k].position.x());
+    ys.push_back(frames[k].position.y());
+    zs.push_back(frames[k].position.z());
+  }
+  out.offset = rest - Vector3d(Median(xs), Median(ys), Median(zs));
+  for (const std::size_t k : stay) {
+    frames[k].position = rest;
+    frames[k].rotation = rest_frame.rotation;
+    frames[k].axis = rest_frame.axis;
+    frames[k].orientation = rest_frame.orientation;
+  }
+  out.stay = static_cast<int>(stay.size());
+  for (std::size_t k = first; k-- > 0;) {
+    if (!frames[k].measured) continue;
+    const double d = (frames[k].position - rest).norm();
+    const double w = std::min(1.0, (kBlend - d) / (kBlend - kMovedDistance));
+    if (w <= 0) break;
+    frames[k].position += w * out.offset;
+    ++out.shifted;
+  }
   return out;
 }
 

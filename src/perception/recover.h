@@ -77,11 +77,29 @@ struct RecoverOptions {
   bool flush_on_plates = true;
 };
 
+/// A set-down (RecoverOptions::resting_contact, docs/perception.md step 9): an object set down,
+/// not dropped, stays where it rests afterwards from its arrival until the hand lets go, but its
+/// fits while the hand still holds it are off by what the hand hides (a held cup's rim is under
+/// the fingers: its fits read up to 7 mm high; its resting pose after the release does not).
+/// The stay: the measured frames before the rest that follows the release, walking back, up to
+/// two in a row 1 cm or more from the rest position; they get the rest pose. The measured
+/// frames before the stay are shifted by the stay's median offset onto the rest: all of it 1 cm
+/// from the rest, fading to none 5 cm away (the arrival stays smooth, the approach is left
+/// alone). Not a set-down (nothing changes) when fewer than 3 frames of the stay are touched by
+/// the hand: the object fell or slid there after the release. The arriving frames keep their
+/// fitted rotations.
+struct SetDown {
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< [m] the stay's median offset onto rest
+  int stay = 0;     ///< frames set onto the rest; 0: not a set-down
+  int shifted = 0;  ///< arriving frames before the stay, shifted
+};
+
 /// An interval in which the object rests (RecoverOptions::resting_contact).
 struct RestingSpan {
   double begin = 0, end = 0;  ///< [s] its first and last measured frame
   int frames = 0;             ///< measured frames whose points were pooled
   std::string support;        ///< the solid entity it stands on; empty: none found
+  SetDown set_down;           ///< after the release: what SetDownOntoRest did before the span
 };
 
 /// What happened in one frame.
@@ -122,6 +140,12 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& options);
 /// Exposed for tests and tools.
 core::SE3 FitShape(const ObjectShape& shape, const std::vector<Eigen::Vector3d>& points,
                    const core::SE3& start, double* rms = nullptr);
+
+/// Moves a set-down's frames (SetDown) before `rest_first`, the first frame of the rest after
+/// the release (its pose is the rest's), onto that pose; `touched[k]`: the hand touches the
+/// object in frame k. Throws saki::Error when the sizes do not match. Exposed for tests.
+SetDown SetDownOntoRest(std::vector<TrackFrame>& frames, const std::vector<bool>& touched,
+                        std::size_t rest_first);
 
 /// Errors of a recovered track against a ground-truth track of the same recording, over frames
 /// present in both (matched by time within 1 ms) that the recovery measured.
