@@ -12,9 +12,9 @@
 #                                     follows the demonstration's true pace, and the planner then
 #                                     fails the local-tape scene from the home posture (8 mm short,
 #                                     the chassis in the table: SolveTest.BundledTransportsAreSolved);
-#                                     the pouring skill from video succeeded in 69 of 120 closed-loop
-#                                     S5 trials against 88 of 120 for the scripted one (its pours
-#                                     miss the tray more often).
+#                                     the pouring skill from video succeeded in 80 of 120 closed-loop
+#                                     S5 trials against 95 of 120 for the scripted one (2026-12-21;
+#                                     more balls missed, cups knocked over by the retreat).
 #                                     FROM_VIDEO="can_disposal tape_placement wiping pouring" makes
 #                                     them anyway. SCRIPTED=1: every track from the generator.
 #   assets/skills/<task>.skill.json   their prepared skills (saki prepare, heuristic proposer)

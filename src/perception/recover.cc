@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <future>
+#include <limits>
 #include <numeric>
 #include <unordered_map>
 
@@ -229,7 +230,10 @@ std::vector<Vector3d> RemoveOutliers(const std::vector<Vector3d>& points, const 
 // Signed distance from (x, y) to the rectangle centred at (cx, cy) with half sizes (hx, hy).
 double Box2(double x, double y, double cx, double cy, double hx, double hy) {
   const double dx = std::abs(x - cx) - hx, dy = std::abs(y - cy) - hy;
-  return std::hypot(std::max(dx, 0.0), std::max(dy, 0.0)) + std::min(std::max(dx, dy), 0.0);
+  const double ox = std::max(dx, 0.0), oy = std::max(dy, 0.0);
+  // hypot is slow, and exact when a side is zero (the usual case: nearest a face, not a corner).
+  const double outside = ox == 0 ? oy : oy == 0 ? ox : std::hypot(ox, oy);
+  return outside + std::min(std::max(dx, dy), 0.0);
 }
 
 // Signed distance from a point in the object frame to the primitive.
@@ -319,7 +323,53 @@ struct Outline {
     // Beyond the image nothing is known: only the distance to the region inside it counts.
     const double iu = std::clamp(u, 0.0, cal->width - 1.0),
                  iv = std::clamp(v, 0.0, cal->height - 1.0);
-    return value + std::hypot(iu - roi.x - cx, iv - roi.y - cy);
+    const double du = iu - roi.x - cx, dv = iv - roi.y - cy;
+    // (Nearly always inside the region: hypot is slow, and exact for a zero side.)
+    return value + (du == 0 ? std::abs(dv) : dv == 0 ? std::abs(du) : std::hypot(du, dv));
+  }
+
+  // How far [px] an image point lies outside a convex polygon (0 inside or on it): the distance
+  // to its nearest edge by the formulas cv::pointPolygonTest uses (measured: the same tracks, bit
+  // for bit), but only for points outside — an inside point, the usual case, costs a cross
+  // product per edge instead. (The residual ignores how deep inside a point is.)
+  static double OutsideConvex(const std::vector<cv::Point2f>& hull, const cv::Point2f& p) {
+    const std::size_t n = hull.size();
+    if (n < 3) return std::max(0.0, -cv::pointPolygonTest(hull, p, /*measureDist=*/true));
+    bool positive = false, negative = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      const cv::Point2f& a = hull[i];
+      const cv::Point2f& b = hull[(i + 1) % n];
+      const double cross =
+          (double(b.x) - a.x) * (double(p.y) - a.y) - (double(b.y) - a.y) * (double(p.x) - a.x);
+      positive |= cross > 0;
+      negative |= cross < 0;
+    }
+    if (!(positive && negative)) return 0.0;
+    double min_num = std::numeric_limits<float>::max(), min_denom = 1;
+    cv::Point2f v = hull[n - 1];
+    for (std::size_t i = 0; i < n; ++i) {
+      const cv::Point2f v0 = v;
+      v = hull[i];
+      const double dx = v.x - v0.x, dy = v.y - v0.y;
+      const double dx1 = p.x - v0.x, dy1 = p.y - v0.y;
+      const double dx2 = p.x - v.x, dy2 = p.y - v.y;
+      double num, denom = 1;
+      if (dx1 * dx + dy1 * dy <= 0) {
+        num = dx1 * dx1 + dy1 * dy1;
+      } else if (dx2 * dx + dy2 * dy >= 0) {
+        num = dx2 * dx2 + dy2 * dy2;
+      } else {
+        num = dy1 * dx - dx1 * dy;
+        num *= num;
+        denom = dx * dx + dy * dy;
+      }
+      if (num * min_denom < min_num * denom) {
+        min_num = num;
+        min_denom = denom;
+        if (min_num == 0) break;
+      }
+    }
+    return std::sqrt(min_num / min_denom);
   }
 
   // Appends the residuals of the primitive at (R, centre) to r from index `at`.
@@ -339,8 +389,7 @@ struct Outline {
     std::vector<cv::Point2f> hull;
     cv::convexHull(projected, hull);
     for (const cv::Point2f& b : boundary) {
-      const double inside = cv::pointPolygonTest(hull, b, /*measureDist=*/true);
-      (*r)[at++] = metres_per_px * std::max(0.0, -inside - kOutlineDeadZone);
+      (*r)[at++] = metres_per_px * std::max(0.0, OutsideConvex(hull, b) - kOutlineDeadZone);
     }
   }
 };
