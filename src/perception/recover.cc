@@ -468,13 +468,13 @@ class ShapeFit {
     Eigen::VectorXd r;
     Residuals(base, x, &r);
     double cost = RobustCost(r);
+    Eigen::MatrixXd J(r.size(), n);
+    Eigen::VectorXd xp, rp, r_new;  // buffers, reused
     for (int iteration = 0; iteration < 30; ++iteration) {
-      Eigen::MatrixXd J(r.size(), n);
       for (int j = 0; j < n; ++j) {
-        Eigen::VectorXd xp = x;
-        const double h = j < 3 ? 1e-5 : 1e-5;
+        xp = x;
+        const double h = 1e-5;
         xp[j] += h;
-        Eigen::VectorXd rp;
         Residuals(base, xp, &rp);
         J.col(j) = (rp - r) / h;
       }
@@ -491,14 +491,13 @@ class ShapeFit {
         A.diagonal() += lambda * (H.diagonal().array() + 1e-9).matrix();
         const Eigen::VectorXd step = -A.ldlt().solve(g);
         const Eigen::VectorXd x_new = x + step;
-        Eigen::VectorXd r_new;
         Residuals(base, x_new, &r_new);
         const double cost_new = RobustCost(r_new);
         if (cost_new < cost) {
           improved = true;
           const bool small = step.norm() < 1e-7 || cost - cost_new < 1e-12 * (1 + cost);
           x = x_new;
-          r = r_new;
+          r.swap(r_new);
           cost = cost_new;
           lambda = std::max(lambda / 3, 1e-9);
           if (small) iteration = 1000;
@@ -507,10 +506,12 @@ class ShapeFit {
         }
       }
       if (!improved) break;
-      // Re-base the rotation so the perturbation stays small.
+      // Re-base the rotation so the perturbation stays small. A box's re-based pose is the same
+      // bits (base.R · Exp(0) = base.R), so are its residuals; a cylinder's axis is normalised
+      // again, which may move its last bits: its residuals are computed anew.
       base = Apply(base, x);
       x.setZero();
-      Residuals(base, x, &r);
+      if (cylinder) Residuals(base, x, &r);
     }
     FitResult result;
     result.pose = Apply(base, x);
