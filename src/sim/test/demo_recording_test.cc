@@ -100,6 +100,13 @@ perception::ObjectShape Shape(const std::string& cls) {
   } else if (cls == "eraser") {
     s.kind = perception::ObjectShape::Kind::kBox;
     s.size = Eigen::Vector3d(0.15, 0.05, 0.04);  // assets/objects/eraser.object.json
+  } else if (cls == "cup") {  // a vessel: its wall and bottom, from its object model
+    const skill::ObjectModel cup = skill::LoadObjectModels(core::AssetPath("objects")).at("cup");
+    s.size = Eigen::Vector3d(cup.size[0], cup.size[1], 0);
+    if (cup.hollow) {
+      s.inner_radius = cup.hollow->inner_radius;
+      s.bottom_thickness = cup.hollow->bottom_thickness;
+    }
   } else {
     s.size = Eigen::Vector3d(0.033, 0.122, 0);
   }
@@ -246,6 +253,33 @@ TEST(DemoRecordingSlowTest, RecoveredCanTrackWithinOneCentimetreAndItsPhasesFoun
   EXPECT_LT(d.position_max, 0.01);
   EXPECT_LT(d.axis_rmse_deg, 2.0)
       << "assets/demos/can_disposal.track.json is not what the code recovers from its recording";
+}
+
+// A set-down (docs/perception.md, step 9): the cup is put down beside the tray and let go. While
+// the hand still holds it there its fits read high (its rim under the fingers); the frames of
+// that stay take the pose it rests in after the release, standing on the table. Pouring seed 1
+// at 10 Hz (640 x 480).
+TEST(DemoRecordingSlowTest, RecoveredCupIsSetDownWhereItThenRests) {
+  const Recovered rec = RecordAndRecover("pouring", 1, "cup_0", 10);
+  const perception::Recovery& r = rec.recovery;
+  const perception::TrackErrors e = perception::CompareTracks(r.track, rec.truth);
+  std::printf(
+      "pouring seed 1: %d measured frames of %zu, position RMSE %.1f mm, axis RMSE %.2f deg\n",
+      e.frames, rec.frames, 1e3 * e.position_rmse, e.axis_rmse_deg);
+  ExpectWithinBounds(e, rec.frames, e.axis_rmse_deg);
+  ASSERT_FALSE(r.resting.empty());
+  const perception::RestingSpan& rest = r.resting.back();
+  std::printf("  at rest from %.2f s on %s; set down: %d frames held there, %d arriving shifted\n",
+              rest.begin, rest.support.c_str(), rest.set_down.stay, rest.set_down.shifted);
+  EXPECT_EQ(rest.support, "table_0");
+  EXPECT_GE(rest.set_down.stay, 3);
+  const perception::TrackFrame& last = r.track.frames.back();
+  int stay = 0;
+  for (const perception::TrackFrame& f : r.track.frames) {
+    if (f.measured && f.t < rest.begin && f.position == last.position) ++stay;
+  }
+  EXPECT_EQ(stay, rest.set_down.stay);
+  EXPECT_LT(std::abs(last.position.z() - rec.truth.frames.back().position.z()), 0.003);
 }
 
 // The eraser (a 15 x 5 x 4 cm box): lying on the table, its 5 and 4 cm sides look alike to its
