@@ -76,7 +76,8 @@ void AddRunCommand(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--truth", o->truth,
                 "Also write OUT/truth.jsonl: the simulator's poses of the free objects and the "
-                "grippers' openings every 0.1 s (for analysis; the executive never sees it)");
+                "grippers' openings and TCP poses every 0.1 s (for analysis; the executive never "
+                "sees it)");
   cmd->callback([o] {
     eval::TrialOptions t;
     t.world = o->world;

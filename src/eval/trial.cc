@@ -60,7 +60,8 @@ TrialResult RunTrial(const TrialOptions& o) {
     }
     frames.push_back(std::move(pair));
   };
-  // The truth trace: every free object's pose and the grippers' openings, from the simulator.
+  // The truth trace: every free object's pose, the grippers' openings and their TCP poses (from
+  // the simulator's joint positions).
   std::unique_ptr<execution::RunLog> trace;
   std::vector<std::pair<std::string, int>> free_bodies;
   auto write_truth = [&] {
@@ -73,8 +74,14 @@ TrialResult RunTrial(const TrialOptions& o) {
             Eigen::VectorXd(
                 (Eigen::VectorXd(7) << X.translation(), q.w(), q.x(), q.y(), q.z()).finished()));
     }
+    const Eigen::VectorXd z = world.Configuration();
     for (int arm = 0; arm < static_cast<int>(world.robot().arms().size()); ++arm) {
       r.Add(core::Format("gripper%d", arm), world.GripperOpening(arm));
+      const core::SE3 X = world.robot().Pose(world.robot().arms()[arm].tcp, z);
+      const Eigen::Quaterniond q = X.rotation().ToQuaternion();
+      r.Add(core::Format("tcp%d", arm),
+            Eigen::VectorXd(
+                (Eigen::VectorXd(7) << X.translation(), q.w(), q.x(), q.y(), q.z()).finished()));
     }
     trace->Write(r);
   };

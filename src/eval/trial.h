@@ -22,7 +22,8 @@ struct TrialOptions {
   std::filesystem::path render;   ///< key frames here when not empty
   double render_every = 0;        ///< [s] extra key frames while executing
   bool print_key_frames = false;  ///< say each key frame on stdout
-  /// When set, the simulator's true poses of the free objects (and the grippers' openings) are
+  /// When set, the simulator's true poses of the free objects (and the grippers' openings and
+  /// TCP poses) are
   /// written here every 0.1 s as JSON lines, for analysing a failure against the run log. The
   /// harness writes it; nothing of it reaches the executive.
   std::filesystem::path truth_trace;
