@@ -321,7 +321,25 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
   if (R > 0) {
     // Retreat: straight up from the release, or, after a set-down, back first: the TCP-frame
     // point `back` ahead along the approach axis stays on the release point (so the TCP has
-    // backed off along its own approach, whatever spin the solve chose), then up.
+    // backed off along its own approach, whatever spin the solve chose), then up. The gripper
+    // keeps the release's orientation (the object axis it held stays where it was; the last
+    // sample that constrains one, when the release's own is unobserved): free, it rolled and
+    // swung its open fingers through a cup it had just set down (S5 seed 15).
+    const ArmTarget* oriented = tcp.back();
+    for (auto it = tcp.rbegin(); it != tcp.rend(); ++it) {
+      if ((*it)->constrained != Constrained::kNone) {
+        oriented = *it;
+        break;
+      }
+    }
+    const ArmTarget& last = *oriented;
+    std::optional<Matrix3d> R_release;
+    std::vector<std::pair<Vector3d, Vector3d>> release_axes;
+    if (last.constrained == Constrained::kFull && last.orientation) {
+      R_release = last.orientation->normalized().toRotationMatrix();
+    } else if (last.constrained == Constrained::kAxis && last.axis_in_tcp && last.axis_world) {
+      release_axes.emplace_back(*last.axis_in_tcp, *last.axis_world);
+    }
     const Vector3d release_at = tcp.back()->position;
     const double back_total = targets.set_down ? options.retreat_back : 0.0;
     for (int i = 1; i <= R; ++i) {
@@ -329,9 +347,11 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
       const double back = back_total > 0 ? back_total * Smooth01(std::min(1.0, 2 * u)) : 0.0;
       const double up =
           options.retreat_distance * Smooth01(back_total > 0 ? std::max(0.0, 2 * u - 1) : u);
-      FrameGoal g = TcpGoal(A + M - 1 + i, tcp_frame, release_at + Vector3d(0, 0, up), std::nullopt,
-                            {}, r, options.tcp_weight);
-      g.in_frame[0] = Vector3d(0, 0, back);
+      FrameGoal g = TcpGoal(A + M - 1 + i, tcp_frame, release_at + Vector3d(0, 0, up), R_release,
+                            release_axes, r, options.tcp_weight);
+      // The held point is `back` ahead of the TCP; the orientation points keep their offsets
+      // from it (only directions matter).
+      for (int p = g.count - 1; p >= 0; --p) g.in_frame[p] += Vector3d(0, 0, back);
       P.goals.push_back(g);
       out.goal_target_sample.push_back(-1);
     }

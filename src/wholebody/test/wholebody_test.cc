@@ -209,19 +209,20 @@ TEST(ReplanTest, KeepsTheSourcePlanUpToTheBoundaryBitForBit) {
   }
 }
 
-// A revision of the bin by -5 cm in x and y, judged as the executive's replans are, with plans
-// that ride their acceleration limits (no reserve) and a replan free to bend from the source at
-// the boundary (no continuity): the robot's motion at the boundary cannot be absorbed by the
+// A revision of the bin by -8 cm in x and +5 cm in y, judged as the executive's replans are, with
+// plans that ride their acceleration limits (no reserve) and a replan free to bend from the source
+// at the boundary (no continuity): the robot's motion at the boundary cannot be absorbed by the
 // re-solved path within the limits (its first retimed segment carries a left arm joint past the
-// next sample, unchecked for collisions; the scenario depends on the bundled skill and the build
-// options), so the replan is `timing_infeasible`, names the boundary and the joint, and still
-// keeps the prefix.
+// next sample, unchecked for collisions), so the replan is `timing_infeasible`, names the boundary
+// and the joint, and still keeps the prefix. The scenario depends on the bundled skill, the plan
+// and the build options: since the retreat holds the gripper's orientation (2026-12-21) the shift
+// that shows it is this one (-5, -5 cm before; a scan of ±8 cm found it at (-8, +5) and (-8, +8)).
 TEST(ReplanTest, AMotionTheRevisedPathCannotAbsorbIsReported) {
   const robot::Model& model = testing::BundledRobot();
   SolveOptions uncapped;
   uncapped.acceleration_reserve = 0;
   uncapped.replan_continuity_weight = 0;
-  const CanRevision rev = ReviseCanDisposal(Eigen::Vector2d(-0.05, -0.05), uncapped);
+  const CanRevision rev = ReviseCanDisposal(Eigen::Vector2d(-0.08, 0.05), uncapped);
   ASSERT_EQ(rev.source.summary.status, Status::kOk) << rev.source.summary.message;
   const int boundary = rev.boundary;
   uncapped.replan_iterations = 0;
