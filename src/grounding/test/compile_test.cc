@@ -212,8 +212,16 @@ TEST(CompileTest, PouringTiltsTowardTheVesselAndReturnsUpright) {
   ASSERT_NE(most, nullptr);
   EXPECT_GT(max_tilt, 1.5);                                                      // tipped well over
   EXPECT_GT(most->axis->head<2>().dot((tray - most->position).head<2>()), 0.0);  // toward the tray
-  ASSERT_TRUE(t.samples.back().axis.has_value());
-  EXPECT_LT(std::acos(t.samples.back().axis->z()), 0.26);  // upright again
+  // Upright again: the last sample with an axis (the bundled skill's track, recovered from video,
+  // did not observe the cup in the frame it stopped in), after the tilt.
+  const TargetSample* last = nullptr;
+  for (const TargetSample& s : t.samples) {
+    if (s.axis) last = &s;
+  }
+  ASSERT_NE(last, nullptr);
+  EXPECT_GT(last->s, most->s);
+  EXPECT_GT(last->s, 0.95);
+  EXPECT_LT(std::acos(last->axis->z()), 0.26);
   // The grasp is fixed: the object axis keeps one direction in the TCP frame.
   for (const TargetSample& s : t.samples) {
     if (s.tcp[0].axis_in_tcp) {
