@@ -332,14 +332,7 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
         break;
       }
     }
-    const ArmTarget& last = *oriented;
-    std::optional<Matrix3d> R_release;
-    std::vector<std::pair<Vector3d, Vector3d>> release_axes;
-    if (last.constrained == Constrained::kFull && last.orientation) {
-      R_release = last.orientation->normalized().toRotationMatrix();
-    } else if (last.constrained == Constrained::kAxis && last.axis_in_tcp && last.axis_world) {
-      release_axes.emplace_back(*last.axis_in_tcp, *last.axis_world);
-    }
+    ArmTarget held = *oriented;  // its orientation, at the retreat's positions
     const Vector3d release_at = tcp.back()->position;
     const double back_total = targets.set_down ? options.retreat_back : 0.0;
     for (int i = 1; i <= R; ++i) {
@@ -347,8 +340,8 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
       const double back = back_total > 0 ? back_total * Smooth01(std::min(1.0, 2 * u)) : 0.0;
       const double up =
           options.retreat_distance * Smooth01(back_total > 0 ? std::max(0.0, 2 * u - 1) : u);
-      FrameGoal g = TcpGoal(A + M - 1 + i, tcp_frame, release_at + Vector3d(0, 0, up), R_release,
-                            release_axes, r, options.tcp_weight);
+      held.position = release_at + Vector3d(0, 0, up);
+      FrameGoal g = GoalFromArmTarget(A + M - 1 + i, tcp_frame, held, r, options.tcp_weight);
       // The held point is `back` ahead of the TCP; the orientation points keep their offsets
       // from it (only directions matter).
       for (int p = g.count - 1; p >= 0; --p) g.in_frame[p] += Vector3d(0, 0, back);
