@@ -64,24 +64,20 @@ TrialResult RunTrial(const TrialOptions& o) {
   // the simulator's joint positions).
   std::unique_ptr<execution::RunLog> trace;
   std::vector<std::pair<std::string, int>> free_bodies;
+  auto pose_entry = [](const core::SE3& X) {  // position, then quaternion w, x, y, z
+    const Eigen::Quaterniond q = X.rotation().ToQuaternion();
+    return Eigen::VectorXd(
+        (Eigen::VectorXd(7) << X.translation(), q.w(), q.x(), q.y(), q.z()).finished());
+  };
   auto write_truth = [&] {
     if (!trace) return;
     execution::LogRecord r("truth", backend.now());
-    for (const auto& [name, id] : free_bodies) {
-      const core::SE3 X = world.BodyPose(id);
-      const Eigen::Quaterniond q = X.rotation().ToQuaternion();
-      r.Add(name,
-            Eigen::VectorXd(
-                (Eigen::VectorXd(7) << X.translation(), q.w(), q.x(), q.y(), q.z()).finished()));
-    }
+    for (const auto& [name, id] : free_bodies) r.Add(name, pose_entry(world.BodyPose(id)));
     const Eigen::VectorXd z = world.Configuration();
     for (int arm = 0; arm < static_cast<int>(world.robot().arms().size()); ++arm) {
       r.Add(core::Format("gripper%d", arm), world.GripperOpening(arm));
-      const core::SE3 X = world.robot().Pose(world.robot().arms()[arm].tcp, z);
-      const Eigen::Quaterniond q = X.rotation().ToQuaternion();
       r.Add(core::Format("tcp%d", arm),
-            Eigen::VectorXd(
-                (Eigen::VectorXd(7) << X.translation(), q.w(), q.x(), q.y(), q.z()).finished()));
+            pose_entry(world.robot().Pose(world.robot().arms()[arm].tcp, z)));
     }
     trace->Write(r);
   };

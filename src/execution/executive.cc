@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <optional>
 
 #include "core/error.h"
@@ -424,8 +423,7 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
     // stays clear of the scene.
     bool closer = false;
     double active_error = 0;
-    // (The active plan is measured only when the rest of the rule already holds.)
-    if (AdoptsShortReplan(replan.summary, std::numeric_limits<double>::infinity(), options_)) {
+    if (ShortReplanUsable(replan.summary, options_)) {  // then the active plan is measured
       wholebody::Summary active_summary;
       wholebody::MeasureErrors(replan.problem, source.z, &active_summary, boundary + 1);
       active_error = active_summary.max_position_error;
@@ -473,12 +471,16 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
   return "";
 }
 
-bool AdoptsShortReplan(const wholebody::Summary& replan, double active_error,
-                       const ExecutiveOptions& options) {
+bool ShortReplanUsable(const wholebody::Summary& replan, const ExecutiveOptions& options) {
   return replan.status == wholebody::Status::kUnreachable && options.adopt_closer_replans >= 0 &&
          replan.max_penetration <= options.solve.penetration_tolerance &&
          replan.start_excursion <= options.solve.max_start_excursion &&
-         replan.max_angle_error <= options.solve.angle_tolerance &&
+         replan.max_angle_error <= options.solve.angle_tolerance;
+}
+
+bool AdoptsShortReplan(const wholebody::Summary& replan, double active_error,
+                       const ExecutiveOptions& options) {
+  return ShortReplanUsable(replan, options) &&
          replan.max_position_error + options.adopt_closer_replans < active_error;
 }
 

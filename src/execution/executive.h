@@ -65,11 +65,14 @@ struct ExecutiveOptions {
   }
 };
 
-/// Whether a replan that ends short of its revised targets (`unreachable`) still replaces the
-/// active plan: clear of the scene (ExecutiveOptions::solve's penetration tolerance), followable
-/// from the boundary (Summary::start_excursion within max_start_excursion), its orientations
-/// met (angle tolerance), and nearer to the revised targets than the active plan — whose largest
-/// position error against them is `active_error` [m] — by ExecutiveOptions::adopt_closer_replans.
+/// Whether a replan that ends short of its revised targets (`unreachable`) could replace the
+/// active plan at all: adoption enabled (ExecutiveOptions::adopt_closer_replans ≥ 0), clear of
+/// the scene (ExecutiveOptions::solve's penetration tolerance), followable from the boundary
+/// (Summary::start_excursion within max_start_excursion) and its orientations met (angle
+/// tolerance).
+bool ShortReplanUsable(const wholebody::Summary& replan, const ExecutiveOptions& options);
+/// Whether it does: usable, and nearer to the revised targets than the active plan — whose
+/// largest position error against them is `active_error` [m] — by adopt_closer_replans.
 bool AdoptsShortReplan(const wholebody::Summary& replan, double active_error,
                        const ExecutiveOptions& options);
 

@@ -323,6 +323,7 @@ TEST(ExecutiveTest, AShortReplanIsAdoptedOnlyWhenNearerClearAndFollowable) {
   short_one.max_angle_error = 0.01;
   short_one.max_penetration = 0.0;
   short_one.start_excursion = 0.01;
+  EXPECT_TRUE(ShortReplanUsable(short_one, o));
   EXPECT_TRUE(AdoptsShortReplan(short_one, 0.03, o));    // the active plan misses by 3 cm
   EXPECT_FALSE(AdoptsShortReplan(short_one, 0.009, o));  // within the margin: keep the active
   wholebody::Summary s = short_one;
@@ -336,6 +337,7 @@ TEST(ExecutiveTest, AShortReplanIsAdoptedOnlyWhenNearerClearAndFollowable) {
   EXPECT_FALSE(AdoptsShortReplan(s, 0.03, o)) << "orientation off";
   s = short_one;
   s.status = wholebody::Status::kNotConverged;
+  EXPECT_FALSE(ShortReplanUsable(s, o));
   EXPECT_FALSE(AdoptsShortReplan(s, 0.03, o));
   ExecutiveOptions never = o;
   never.adopt_closer_replans = -1;
