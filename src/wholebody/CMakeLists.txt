@@ -1,5 +1,6 @@
 saki_add_module(wholebody
   SOURCES build.cc collision.cc plan_file.cc plots.cc problem.cc reachable.cc retime.cc solver.cc wholebody.cc
+          worker.cc
   PUBLIC_DEPS saki::grounding saki::scene saki::robot saki::core)
 
 saki_add_module_test(wholebody

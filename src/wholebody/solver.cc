@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <limits>
 
+#include "wholebody/worker.h"
+
 namespace saki::wholebody {
 
 using Eigen::MatrixXd;
@@ -94,11 +96,12 @@ void SolveRightLowerTransposed(const double* L, double* S, int n_runtime) {
   }
 }
 
+// Block columns [first, end) of the factor of a matrix with K block rows.
 template <int N>
-bool FactorBlocks(std::vector<MatrixXd>& B, int K, int n_runtime, int first) {
+bool FactorBlocks(std::vector<MatrixXd>& B, int K, int n_runtime, int first, int end) {
   const int n = Size<N>(n_runtime);
   auto at = [&](int i, int j) { return B[Evaluator::BlockIndex(i, j)].data(); };
-  for (int k = first; k < K; ++k) {
+  for (int k = first; k < end; ++k) {
     double* D = at(k, k);
     if (k >= 1) SubtractLowerAAt<N>(D, at(k, k - 1), n);
     if (k >= 2) SubtractLowerAAt<N>(D, at(k, k - 2), n);
@@ -165,9 +168,9 @@ void FactorOffDiagonalFixed(double* S, const double* A, const double* B, const d
 }
 
 template <int N>
-bool FactorBlocksFixed(std::vector<MatrixXd>& B, int K, int first) {
+bool FactorBlocksFixed(std::vector<MatrixXd>& B, int K, int first, int end) {
   auto at = [&](int i, int j) { return B[Evaluator::BlockIndex(i, j)].data(); };
-  for (int k = first; k < K; ++k) {
+  for (int k = first; k < end; ++k) {
     double* D = at(k, k);
     if (!FactorDiagonalFixed<N>(D, k >= 1 ? at(k, k - 1) : nullptr,
                                 k >= 2 ? at(k, k - 2) : nullptr)) {
@@ -188,24 +191,34 @@ bool FactorBlocksFixed(std::vector<MatrixXd>& B, int K, int first) {
 // K = 102, n = 10: 29 → 23.5 µs; K = 200, n = 17: 125 → 95 µs against the plain loops below
 // (which serve other sizes).
 template <int N>
-void SolveBlocksFixed(const std::vector<MatrixXd>& B, int K, double* x, int first) {
+void ForwardFixed(const std::vector<MatrixXd>& B, int lo, int begin, int end, double* x) {
   using M = Eigen::Matrix<double, N, N>;
   using V = Eigen::Matrix<double, N, 1>;
   auto at = [&](int i, int j) {
     return Eigen::Map<const M>(B[Evaluator::BlockIndex(i, j)].data());
   };
   auto seg = [&](int k) { return Eigen::Map<V>(x + k * N); };
-  for (int k = first; k < K; ++k) {  // forward: L y = b
+  for (int k = begin; k < end; ++k) {  // forward: L y = b
     auto y = seg(k);
-    if (k - 1 >= first) y.noalias() -= at(k, k - 1) * seg(k - 1);
-    if (k - 2 >= first) y.noalias() -= at(k, k - 2) * seg(k - 2);
+    if (k - 1 >= lo) y.noalias() -= at(k, k - 1) * seg(k - 1);
+    if (k - 2 >= lo) y.noalias() -= at(k, k - 2) * seg(k - 2);
     const auto L = at(k, k);
     for (int r = 0; r < N; ++r) {  // column by column: contiguous updates
       y[r] /= L(r, r);
       for (int i = r + 1; i < N; ++i) y[i] -= L(i, r) * y[r];
     }
   }
-  for (int k = K - 1; k >= first; --k) {  // backward: Lᵀ x = y
+}
+
+template <int N>
+void BackwardFixed(const std::vector<MatrixXd>& B, int K, int begin, int end, double* x) {
+  using M = Eigen::Matrix<double, N, N>;
+  using V = Eigen::Matrix<double, N, 1>;
+  auto at = [&](int i, int j) {
+    return Eigen::Map<const M>(B[Evaluator::BlockIndex(i, j)].data());
+  };
+  auto seg = [&](int k) { return Eigen::Map<V>(x + k * N); };
+  for (int k = end - 1; k >= begin; --k) {  // backward: Lᵀ x = y
     auto v = seg(k);
     if (k + 1 < K) v.noalias() -= at(k + 1, k).transpose() * seg(k + 1);
     if (k + 2 < K) v.noalias() -= at(k + 2, k).transpose() * seg(k + 2);
@@ -218,11 +231,11 @@ void SolveBlocksFixed(const std::vector<MatrixXd>& B, int K, double* x, int firs
 }
 
 // Any block size.
-void SolveBlocks(const std::vector<MatrixXd>& B, int K, int n, double* x, int first) {
+void ForwardBlocks(const std::vector<MatrixXd>& B, int n, int lo, int begin, int end, double* x) {
   auto at = [&](int i, int j) { return B[Evaluator::BlockIndex(i, j)].data(); };
-  for (int k = first; k < K; ++k) {  // forward: L y = b
+  for (int k = begin; k < end; ++k) {  // forward: L y = b
     double* y = x + k * n;
-    for (int d = 1; d <= 2 && k - d >= first; ++d) {
+    for (int d = 1; d <= 2 && k - d >= lo; ++d) {
       const double* A = at(k, k - d);
       const double* v = x + (k - d) * n;
       for (int c = 0; c < n; ++c) {
@@ -236,7 +249,11 @@ void SolveBlocks(const std::vector<MatrixXd>& B, int K, int n, double* x, int fi
       y[i] = sum / L[i * n + i];
     }
   }
-  for (int k = K - 1; k >= first; --k) {  // backward: Lᵀ x = y
+}
+
+void BackwardBlocks(const std::vector<MatrixXd>& B, int K, int n, int begin, int end, double* x) {
+  auto at = [&](int i, int j) { return B[Evaluator::BlockIndex(i, j)].data(); };
+  for (int k = end - 1; k >= begin; --k) {  // backward: Lᵀ x = y
     double* v = x + k * n;
     for (int d = 1; d <= 2 && k + d < K; ++d) {
       const double* A = at(k + d, k);
@@ -258,29 +275,55 @@ void SolveBlocks(const std::vector<MatrixXd>& B, int K, int n, double* x, int fi
 
 }  // namespace
 
-bool BandedCholesky::Factor(std::vector<MatrixXd>* blocks, int first) {
+bool BandedCholesky::Factor(std::vector<MatrixXd>* blocks, int first) const {
+  return FactorRange(blocks, first, K_);
+}
+
+bool BandedCholesky::FactorRange(std::vector<MatrixXd>* blocks, int begin, int end) const {
   switch (n_) {
     case 10:
-      return FactorBlocksFixed<10>(*blocks, K_, first);
+      return FactorBlocksFixed<10>(*blocks, K_, begin, end);
     case 17:
-      return FactorBlocksFixed<17>(*blocks, K_, first);
+      return FactorBlocksFixed<17>(*blocks, K_, begin, end);
     default:
-      return FactorBlocks<0>(*blocks, K_, n_, first);
+      return FactorBlocks<0>(*blocks, K_, n_, begin, end);
   }
 }
 
-void BandedCholesky::Solve(const std::vector<MatrixXd>& B, VectorXd* b, int first) const {
+void BandedCholesky::Solve(const std::vector<MatrixXd>& L, VectorXd* b, int first) const {
+  Forward(L, first, first, K_, b->data());
+  Backward(L, first, K_, b->data());
+}
+
+void BandedCholesky::Forward(const std::vector<MatrixXd>& L, int lo, int begin, int end,
+                             double* x) const {
   switch (n_) {
     case 10:
-      return SolveBlocksFixed<10>(B, K_, b->data(), first);
+      return ForwardFixed<10>(L, lo, begin, end, x);
     case 17:
-      return SolveBlocksFixed<17>(B, K_, b->data(), first);
+      return ForwardFixed<17>(L, lo, begin, end, x);
     default:
-      return SolveBlocks(B, K_, n_, b->data(), first);
+      return ForwardBlocks(L, n_, lo, begin, end, x);
+  }
+}
+
+void BandedCholesky::Backward(const std::vector<MatrixXd>& L, int begin, int end, double* x) const {
+  switch (n_) {
+    case 10:
+      return BackwardFixed<10>(L, K_, begin, end, x);
+    case 17:
+      return BackwardFixed<17>(L, K_, begin, end, x);
+    default:
+      return BackwardBlocks(L, K_, n_, begin, end, x);
   }
 }
 
 // --- solver --------------------------------------------------------------------------------------
+
+namespace {
+// Fewest free samples for the two-ended factorization (BandedSolver::FactorTwisted).
+constexpr int kMinTwistedSamples = 32;
+}  // namespace
 
 BandedSolver::BandedSolver(const Problem& problem)
     : evaluator_(problem),
@@ -307,6 +350,13 @@ BandedSolver::BandedSolver(const Problem& problem)
   active_.assign(K_ * n_, 0);
   held_.assign(K_ * n_, 0);
   fixed_step_.setZero(K_ * n_);
+  const int free = K_ - fixed_;
+  if (free >= kMinTwistedSamples) {
+    m_ = fixed_ + (free - 2) / 2;
+    Kb_ = K_ - m_;
+    M_.assign(3 * Kb_, MatrixXd::Zero(n_, n_));
+    xb_.setZero(Kb_ * n_);
+  }
 }
 
 void BandedSolver::Multiply(const VectorXd& p, VectorXd* out) const {
@@ -329,6 +379,131 @@ void BandedSolver::LoadColumn(int k, double lambda) {
   }
   MatrixXd& D = L_[Evaluator::BlockIndex(k, k)];
   for (int i = 0; i < n_; ++i) D(i, i) += lambda * std::max(D(i, i), 1e-9);
+}
+
+void BandedSolver::LoadMirrored(int r, double lambda) {
+  const int k = K_ - 1 - r;
+  MatrixXd& D = M_[Evaluator::BlockIndex(r, r)];
+  D = H_[Evaluator::BlockIndex(k, k)];
+  for (int i = 0; i < n_; ++i) D(i, i) += lambda * std::max(D(i, i), 1e-9);
+  // Mirrored row r + d, column r is original row k − d, column k: H_'s block (k, k − d)ᵀ.
+  for (int d = 1; d <= 2 && r + d < Kb_; ++d) {
+    const double* from = H_[Evaluator::BlockIndex(k, k - d)].data();
+    double* to = M_[Evaluator::BlockIndex(r + d, r)].data();
+    for (int c = 0; c < n_; ++c) {
+      for (int i = 0; i < n_; ++i) to[c * n_ + i] = from[i * n_ + c];
+    }
+  }
+}
+
+void BandedSolver::HoldMirrored(int r, int i) {
+  auto at = [&](int a, int b) -> MatrixXd& { return M_[Evaluator::BlockIndex(a, b)]; };
+  MatrixXd& D = at(r, r);
+  D.row(i).setZero();
+  D.col(i).setZero();
+  D(i, i) = 1.0;
+  if (r + 1 < Kb_) at(r + 1, r).col(i).setZero();
+  if (r + 2 < Kb_) at(r + 2, r).col(i).setZero();
+  if (r >= 1) at(r, r - 1).row(i).setZero();
+  if (r >= 2) at(r, r - 2).row(i).setZero();
+}
+
+void BandedSolver::HoldTop(int k, int i, bool column) {
+  auto at = [&](int a, int b) -> MatrixXd& { return L_[Evaluator::BlockIndex(a, b)]; };
+  if (column) {
+    MatrixXd& D = at(k, k);
+    D.row(i).setZero();
+    D.col(i).setZero();
+    D(i, i) = 1.0;
+    if (k + 1 < K_) at(k + 1, k).col(i).setZero();
+    if (k + 2 < K_) at(k + 2, k).col(i).setZero();
+  }
+  // The rows of the blocks left of column k; for a separator sample only those in the top.
+  if (k >= 1 && (column || k - 1 < m_)) at(k, k - 1).row(i).setZero();
+  if (k >= 2 && (column || k - 2 < m_)) at(k, k - 2).row(i).setZero();
+}
+
+bool BandedSolver::FactorTwisted(int top_first, int bottom_first, double lambda) {
+  auto held = [&](int k, int i) { return held_[k * n_ + i] != 0; };
+  bool top_ok = true, bottom_ok = true;
+  auto top = [&] {
+    for (int k = top_first; k < m_; ++k) LoadColumn(k, lambda);
+    for (int k = top_first; k < m_; ++k) {
+      for (int i = 0; i < n_; ++i) {
+        if (held(k, i)) HoldTop(k, i, true);
+      }
+    }
+    top_ok = cholesky_.FactorRange(&L_, top_first, m_);
+  };
+  BandedCholesky mirrored(Kb_, n_);
+  auto bottom = [&] {
+    for (int r = bottom_first; r < Kb_ - 2; ++r) LoadMirrored(r, lambda);
+    for (int r = bottom_first; r < Kb_ - 2; ++r) {
+      for (int i = 0; i < n_; ++i) {
+        if (held(K_ - 1 - r, i)) HoldMirrored(r, i);
+      }
+    }
+    bottom_ok = mirrored.FactorRange(&M_, bottom_first, Kb_ - 2);
+  };
+  const bool top_work = top_first < m_, bottom_work = bottom_first < Kb_ - 2;
+  if (top_work && bottom_work) {
+    internal::RunBoth(top, bottom);
+  } else if (top_work) {
+    top();
+  } else if (bottom_work) {
+    bottom();
+  }
+  if (!top_ok || !bottom_ok) return false;
+  // The separator: its two mirrored columns loaded again, its holds applied (on both sides),
+  // the top's Schur complement taken off, then factored after the bottom.
+  for (int r = Kb_ - 2; r < Kb_; ++r) LoadMirrored(r, lambda);
+  for (int k = m_; k < m_ + 2; ++k) {
+    for (int i = 0; i < n_; ++i) {
+      if (!held(k, i)) continue;
+      HoldTop(k, i, false);
+      HoldMirrored(K_ - 1 - k, i);
+    }
+  }
+  auto top_block = [&](int a, int b) -> const MatrixXd& { return L_[Evaluator::BlockIndex(a, b)]; };
+  auto mir = [&](int a, int b) -> MatrixXd& { return M_[Evaluator::BlockIndex(a, b)]; };
+  const int sep_m = Kb_ - 1, sep_m1 = Kb_ - 2;  // mirrored indices of samples m_ and m_ + 1
+  const MatrixXd &A = top_block(m_, m_ - 1), &B = top_block(m_, m_ - 2),
+                 &C = top_block(m_ + 1, m_ - 1);
+  mir(sep_m, sep_m).noalias() -= A * A.transpose();
+  mir(sep_m, sep_m).noalias() -= B * B.transpose();
+  mir(sep_m1, sep_m1).noalias() -= C * C.transpose();
+  mir(sep_m, sep_m1).noalias() -= A * C.transpose();  // row m_, column m_ + 1
+  return mirrored.FactorRange(&M_, Kb_ - 2, Kb_);
+}
+
+void BandedSolver::SolveTwisted(VectorXd* b) {
+  double* x = b->data();
+  double* xb = xb_.data();
+  for (int r = 0; r < Kb_; ++r) {
+    std::copy_n(x + (K_ - 1 - r) * n_, n_, xb + r * n_);
+  }
+  const BandedCholesky mirrored(Kb_, n_);
+  auto top_forward = [&] { cholesky_.Forward(L_, fixed_, fixed_, m_, x); };
+  auto bottom_forward = [&] { mirrored.Forward(M_, 0, 0, Kb_ - 2, xb); };
+  internal::RunBoth(top_forward, bottom_forward);
+  // The separator's right-hand side less the top's part, its forward and backward solves.
+  auto top_block = [&](int a, int c) {
+    return Eigen::Map<const MatrixXd>(L_[Evaluator::BlockIndex(a, c)].data(), n_, n_);
+  };
+  auto seg = [&](double* v, int k) { return Eigen::Map<VectorXd>(v + k * n_, n_); };
+  seg(xb, Kb_ - 1).noalias() -= top_block(m_, m_ - 1) * seg(x, m_ - 1);
+  seg(xb, Kb_ - 1).noalias() -= top_block(m_, m_ - 2) * seg(x, m_ - 2);
+  seg(xb, Kb_ - 2).noalias() -= top_block(m_ + 1, m_ - 1) * seg(x, m_ - 1);
+  mirrored.Forward(M_, 0, Kb_ - 2, Kb_, xb);
+  mirrored.Backward(M_, Kb_ - 2, Kb_, xb);
+  seg(x, m_) = seg(xb, Kb_ - 1);
+  seg(x, m_ + 1) = seg(xb, Kb_ - 2);
+  auto top_backward = [&] { cholesky_.Backward(L_, fixed_, m_, x); };
+  auto bottom_backward = [&] { mirrored.Backward(M_, 0, Kb_ - 2, xb); };
+  internal::RunBoth(top_backward, bottom_backward);
+  for (int r = 0; r < Kb_ - 2; ++r) {
+    std::copy_n(xb + r * n_, n_, x + (K_ - 1 - r) * n_);
+  }
 }
 
 bool BandedSolver::ComputeStep(const VectorXd& x, double lambda, int* factorizations) {
@@ -354,24 +529,30 @@ bool BandedSolver::ComputeStep(const VectorXd& x, double lambda, int* factorizat
   // factor's blocks left of column k (right-multiplication by L⁻ᵀ keeps a zero row zero), and
   // leaves the columns before k − 2 as they were.
   int first = fixed_;
+  // The two-ended factorization's first columns to factor: the top's, and the bottom's (mirrored).
+  int top_first = fixed_, bottom_first = 0;
   constexpr int kRounds = 4;
   for (int round = 0; round < kRounds; ++round) {
-    for (int k = first; k < K_; ++k) LoadColumn(k, lambda);
-    for (int k = first; k < K_; ++k) {
-      for (int i = 0; i < n_; ++i) {
-        if (!held_[k * n_ + i]) continue;
-        MatrixXd& D = at(L_, k, k);
-        D.row(i).setZero();
-        D.col(i).setZero();
-        D(i, i) = 1.0;
-        if (k + 1 < K_) at(L_, k + 1, k).col(i).setZero();
-        if (k + 2 < K_) at(L_, k + 2, k).col(i).setZero();
-        if (k >= 1) at(L_, k, k - 1).row(i).setZero();
-        if (k >= 2) at(L_, k, k - 2).row(i).setZero();
+    if (twisted_) {
+      if (!FactorTwisted(top_first, bottom_first, lambda)) return false;
+    } else {
+      for (int k = first; k < K_; ++k) LoadColumn(k, lambda);
+      for (int k = first; k < K_; ++k) {
+        for (int i = 0; i < n_; ++i) {
+          if (!held_[k * n_ + i]) continue;
+          MatrixXd& D = at(L_, k, k);
+          D.row(i).setZero();
+          D.col(i).setZero();
+          D(i, i) = 1.0;
+          if (k + 1 < K_) at(L_, k + 1, k).col(i).setZero();
+          if (k + 2 < K_) at(L_, k + 2, k).col(i).setZero();
+          if (k >= 1) at(L_, k, k - 1).row(i).setZero();
+          if (k >= 2) at(L_, k, k - 2).row(i).setZero();
+        }
       }
+      if (!cholesky_.Factor(&L_, first)) return false;
     }
     ++*factorizations;
-    if (!cholesky_.Factor(&L_, first)) return false;
     // Right-hand side −(g + H d) on the free variables, d the held steps (damping does not act
     // on held variables). In the first round every held step is zero.
     if (round == 0) {
@@ -380,8 +561,12 @@ bool BandedSolver::ComputeStep(const VectorXd& x, double lambda, int* factorizat
       Multiply(fixed_step_, &Hp_);
       for (int j = 0; j < N; ++j) step_[j] = held_[j] ? 0.0 : -(g_[j] + Hp_[j]);
     }
-    cholesky_.Solve(L_, &step_, fixed_);
-    int first_hit = K_;
+    if (twisted_) {
+      SolveTwisted(&step_);
+    } else {
+      cholesky_.Solve(L_, &step_, fixed_);
+    }
+    int first_hit = K_, last_hit = -1, first_top_hit = K_;
     for (int j = fixed_ * n_; j < N; ++j) {
       if (held_[j]) {
         step_[j] = fixed_step_[j];
@@ -390,12 +575,16 @@ bool BandedSolver::ComputeStep(const VectorXd& x, double lambda, int* factorizat
       const double target = x[j] + step_[j];
       if (target < lower_[j] || target > upper_[j]) {
         first_hit = std::min(first_hit, j / n_);
+        last_hit = std::max(last_hit, j / n_);
+        if (j / n_ < m_) first_top_hit = std::min(first_top_hit, j / n_);
         held_[j] = 1;
         fixed_step_[j] = (target < lower_[j] ? lower_[j] : upper_[j]) - x[j];
       }
     }
     if (first_hit == K_) break;
     first = first_hit;
+    top_first = std::min(first_top_hit, m_);
+    bottom_first = last_hit >= m_ + 2 ? K_ - 1 - last_hit : Kb_ - 2;
   }
   return true;
 }
@@ -409,7 +598,12 @@ SolverReport BandedSolver::Solve(VectorXd* x_inout, const SolverOptions& options
   std::array<double, kTermCount> per_term;
   // A solve of a few iterations (the one-iteration replan) evaluates too little to repay the
   // hand-over to the worker thread: measured on the warm benchmark, 0.68 → 0.73 ms mean.
-  evaluator_.SplitEvaluations(options.parallel && options.max_iterations > 2);
+  const bool parallel = options.parallel && options.max_iterations > 2;
+  evaluator_.SplitEvaluations(parallel);
+  // The two-ended factorization with the evaluations split: the worker is then awake (handed a
+  // half evaluation every few hundred microseconds); for a solve of one or two iterations it would
+  // be asleep, and one thread does the two-ended factorization slower than the plain one.
+  twisted_ = parallel && Kb_ > 0;
   double cost = evaluator_.Evaluate(x, &per_term, &H_, &g_);
   report.jacobian_evaluations = 1;
   report.initial_cost = cost;

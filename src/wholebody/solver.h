@@ -24,11 +24,19 @@ class BandedCholesky {
   /// columns before it that reach rows ≥ `first` ((first, first − 1), (first + 1, first − 1),
   /// (first, first − 2)) must already hold the factor's values (or be zero). This refactors the
   /// trailing part after a change confined to samples ≥ `first`, or skips a decoupled prefix.
-  bool Factor(std::vector<Eigen::MatrixXd>* blocks, int first = 0);
+  bool Factor(std::vector<Eigen::MatrixXd>* blocks, int first = 0) const;
+  /// Factors block columns [begin, end) only, as Factor does from `begin` (the blocks of the
+  /// columns after them keep the values they have: the Schur complement's is what remains).
+  bool FactorRange(std::vector<Eigen::MatrixXd>* blocks, int begin, int end) const;
   /// Solves (L Lᵀ) x = b in place with the factored blocks. With `first` > 0 the samples before
   /// `first` are taken as decoupled from the rest (their blocks are not read) and their entries of
   /// b are left as they are.
   void Solve(const std::vector<Eigen::MatrixXd>& L, Eigen::VectorXd* b, int first = 0) const;
+  /// The two halves of Solve over samples [begin, end) of x (K·n entries): the forward one, L y =
+  /// b, with the couplings to samples ≥ `lo` before `begin` taken in; the backward one, Lᵀ x = y,
+  /// with the samples after `end` (up to K) already solved.
+  void Forward(const std::vector<Eigen::MatrixXd>& L, int lo, int begin, int end, double* x) const;
+  void Backward(const std::vector<Eigen::MatrixXd>& L, int begin, int end, double* x) const;
 
  private:
   int K_, n_;
@@ -92,6 +100,20 @@ class BandedSolver {
   // The damped step into step_ with the active variables held; false if not positive definite.
   bool ComputeStep(const Eigen::VectorXd& x, double lambda, int* factorizations);
 
+  // Two-ended factorization (long problems): the free samples split into a top [fixed, m) and a
+  // bottom [m + 2, K) that the two-sample separator {m, m + 1} decouples (the couplings reach
+  // two samples). The top is factored from its start in L_, the bottom from the end in M_ (its
+  // samples mirrored, r = K − 1 − k, so that the same kernels factor it downward), both at once
+  // on two threads; the separator is factored last, in M_'s last two columns. Holds only need
+  // the half they fall in refactored (from the top's first new hold, or the bottom's last one),
+  // and the separator. The numbers do not depend on the threads that compute them.
+  bool FactorTwisted(int top_first, int bottom_first, double lambda);
+  void SolveTwisted(Eigen::VectorXd* b);
+  void LoadMirrored(int r, double lambda);  // column r of M_ from H_, with the damping
+  void HoldMirrored(int r, int i);          // variable i of mirrored sample r held in M_
+  void HoldTop(int k, int i,
+               bool column);  // variable i of sample k held in L_ (row only if !column)
+
   Evaluator evaluator_;
   BandedCholesky cholesky_;
   int K_, n_, fixed_;
@@ -99,6 +121,10 @@ class BandedSolver {
   std::vector<Eigen::MatrixXd> H_, L_, H_trial_;  // H_trial_, g_trial_: at the trial point
   Eigen::VectorXd g_, g_trial_, step_, x_new_, Hp_, fixed_step_;
   std::vector<char> active_, held_;
+  bool twisted_ = false;
+  int m_ = 0, Kb_ = 0;              // separator {m_, m_ + 1}; M_ holds samples m_ … K − 1
+  std::vector<Eigen::MatrixXd> M_;  // mirrored lower blocks
+  Eigen::VectorXd xb_;              // mirrored right-hand side
 };
 
 }  // namespace saki::wholebody

@@ -399,6 +399,37 @@ TEST(BandedSolverTest, ReachesGoalsRespectsBoundsAndKeepsFixedSamples) {
   }
 }
 
+// A long problem whose solve splits its evaluations factors from both ends at once (top and
+// bottom halves, then the separator): the steps are the plain factorization's up to rounding,
+// with variables held on their bounds (the base's far targets pull the arm's joints onto them).
+TEST(BandedSolverTest, TwoEndedFactorizationStepsLikeThePlainOne) {
+  Problem P = EveryTerm(60, 6, 0.35);
+  BandedSolver two_ended(P), plain(P);
+  const Eigen::VectorXd x0 = two_ended.evaluator().Pack(P.z_init);
+  SolverOptions o;
+  o.max_iterations = 5;
+  o.function_tolerance = o.gradient_tolerance = o.step_tolerance = 0;
+  Eigen::VectorXd a = x0, b = x0;
+  const SolverReport ra = two_ended.Solve(&a, o);
+  o.parallel = false;
+  const SolverReport rb = plain.Solve(&b, o);
+  EXPECT_EQ(ra.iterations, 5);
+  EXPECT_EQ(rb.iterations, 5);
+  EXPECT_EQ(ra.factorizations, rb.factorizations);
+  EXPECT_NEAR(ra.final_cost, rb.final_cost, 1e-9 * rb.final_cost);
+  EXPECT_LT((a - b).lpNorm<Eigen::Infinity>(), 1e-8);
+  int on_bounds = 0;
+  for (int j = P.fixed_prefix * P.n(); j < a.size(); ++j) {
+    on_bounds += a[j] == two_ended.lower()[j] || a[j] == two_ended.upper()[j];
+  }
+  std::printf(
+      "two-ended against plain: %d rounds of factorization, %d variables on bounds, "
+      "largest difference %.2e\n",
+      ra.factorizations, on_bounds, (a - b).lpNorm<Eigen::Infinity>());
+  EXPECT_GT(on_bounds, 0);
+  EXPECT_GT(ra.factorizations, ra.iterations);  // some steps put variables on bounds
+}
+
 // K = 48: long enough for split evaluations (with more than two iterations; the first such solve
 // allocates the helper evaluator and starts the worker thread).
 class AllocationTest : public ::testing::TestWithParam<int> {};
