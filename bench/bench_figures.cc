@@ -66,6 +66,14 @@ std::vector<Figure> Figures(const std::map<std::string, Median>& medians) {
     figures.push_back({"wholebody_iterations", counter("BM_BandedCanDisposal", "iterations"), ""});
   }
   if (ceres > 0 && banded > 0) figures.push_back({"ceres_ratio", ceres / banded, "x"});
+  // At equal cost: SAKI stopped once within 1 % of Ceres's final cost (BM_BandedToCeresCost).
+  const double to_ceres = time_ns("BM_BandedToCeresCost");
+  if (to_ceres > 0) {
+    figures.push_back({"wholebody_to_ceres_cost_ms", to_ceres / 1e6, "ms"});
+    figures.push_back(
+        {"wholebody_to_ceres_cost_cost", counter("BM_BandedToCeresCost", "cost"), ""});
+    if (ceres > 0) figures.push_back({"ceres_ratio_equal_cost", ceres / to_ceres, "x"});
+  }
   for (const auto& [args, suffix] :
        {std::pair{"102/10", "_k102_n10_us"}, std::pair{"200/17", "_k200_n17_us"}}) {
     const double factor = time_ns(std::string("BM_BandedFactor/") + args);

@@ -3,6 +3,8 @@
 // (Levenberg–Marquardt, SPARSE_NORMAL_CHOLESKY, one thread) and by SAKI's banded solver. Ceres
 // sees the problem as one residual block per sample window (the rows whose last sample is k, on
 // samples k − 2 … k: Evaluator::EvaluateWindow), fixed samples constant, joint bounds as bounds.
+// Each runs to its own tolerance (ceres_ratio); BM_BandedToCeresCost times SAKI to Ceres's final
+// cost (ceres_ratio_equal_cost).
 #include <benchmark/benchmark.h>
 #include <ceres/ceres.h>
 
@@ -66,55 +68,64 @@ struct Seeded {
   }
 };
 
-void BM_CeresCanDisposal(benchmark::State& state) {
-  const Seeded s;
+// Ceres on the seeded problem from x (the packed start); the timed part is ceres::Solve alone
+// when `state` is given (building the problem is paused).
+ceres::Solver::Summary SolveWithCeres(const Seeded& s, wholebody::Evaluator& evaluator,
+                                      Eigen::VectorXd* x, benchmark::State* state = nullptr) {
   const wholebody::Problem& P = s.ip.problem;
   const wholebody::SolverOptions ours = CompareOptions();
-  wholebody::Evaluator evaluator(P);
-  const Eigen::VectorXd x0 = evaluator.Pack(P.z_init);
   const int n = P.n(), K = P.K();
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  for (int k = 0; k < K; ++k) {
+    const int rows = evaluator.WindowRows(k);
+    if (rows == 0) continue;
+    const int first = std::max(0, k - 2);
+    std::vector<double*> blocks;
+    for (int j = first; j <= k; ++j) blocks.push_back(x->data() + j * n);
+    problem.AddResidualBlock(
+        new WindowCost(&evaluator, k, n, rows, static_cast<int>(blocks.size())), nullptr, blocks);
+  }
+  for (int k = 0; k < K; ++k) {
+    double* block = x->data() + k * n;
+    if (!problem.HasParameterBlock(block)) continue;
+    if (k < P.fixed_prefix) {
+      problem.SetParameterBlockConstant(block);
+      continue;
+    }
+    for (int i = 0; i < n; ++i) {
+      problem.SetParameterLowerBound(block, i, s.model.lower()[P.dofs[i]]);
+      problem.SetParameterUpperBound(block, i, s.model.upper()[P.dofs[i]]);
+    }
+  }
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  options.minimizer_type = ceres::TRUST_REGION;
+  options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  options.function_tolerance = ours.function_tolerance;
+  options.gradient_tolerance = ours.gradient_tolerance;
+  options.parameter_tolerance = ours.step_tolerance;
+  options.max_num_iterations = ours.max_iterations;
+  options.initial_trust_region_radius = 1.0 / ours.initial_lambda;
+  options.num_threads = 1;
+  options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  if (state != nullptr) state->ResumeTiming();
+  ceres::Solve(options, &problem, &summary);
+  benchmark::DoNotOptimize(x->data());
+  return summary;
+}
+
+void BM_CeresCanDisposal(benchmark::State& state) {
+  const Seeded s;
+  wholebody::Evaluator evaluator(s.ip.problem);
+  const Eigen::VectorXd x0 = evaluator.Pack(s.ip.problem.z_init);
   ceres::Solver::Summary summary;
   for (auto _ : state) {
     state.PauseTiming();
     Eigen::VectorXd x = x0;
-    ceres::Problem::Options problem_options;
-    problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-    ceres::Problem problem(problem_options);
-    for (int k = 0; k < K; ++k) {
-      const int rows = evaluator.WindowRows(k);
-      if (rows == 0) continue;
-      const int first = std::max(0, k - 2);
-      std::vector<double*> blocks;
-      for (int j = first; j <= k; ++j) blocks.push_back(x.data() + j * n);
-      problem.AddResidualBlock(
-          new WindowCost(&evaluator, k, n, rows, static_cast<int>(blocks.size())), nullptr, blocks);
-    }
-    for (int k = 0; k < K; ++k) {
-      double* block = x.data() + k * n;
-      if (!problem.HasParameterBlock(block)) continue;
-      if (k < P.fixed_prefix) {
-        problem.SetParameterBlockConstant(block);
-        continue;
-      }
-      for (int i = 0; i < n; ++i) {
-        problem.SetParameterLowerBound(block, i, s.model.lower()[P.dofs[i]]);
-        problem.SetParameterUpperBound(block, i, s.model.upper()[P.dofs[i]]);
-      }
-    }
-    ceres::Solver::Options options;
-    options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-    options.minimizer_type = ceres::TRUST_REGION;
-    options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-    options.function_tolerance = ours.function_tolerance;
-    options.gradient_tolerance = ours.gradient_tolerance;
-    options.parameter_tolerance = ours.step_tolerance;
-    options.max_num_iterations = ours.max_iterations;
-    options.initial_trust_region_radius = 1.0 / ours.initial_lambda;
-    options.num_threads = 1;
-    options.logging_type = ceres::SILENT;
-    state.ResumeTiming();
-    ceres::Solve(options, &problem, &summary);
-    benchmark::DoNotOptimize(x.data());
+    summary = SolveWithCeres(s, evaluator, &x, &state);
   }
   state.counters["cost"] = summary.final_cost;
   state.counters["iterations"] = static_cast<double>(summary.iterations.size());
@@ -136,5 +147,34 @@ void BM_BandedCanDisposal(benchmark::State& state) {
   state.counters["iterations"] = report.iterations;
 }
 BENCHMARK(BM_BandedCanDisposal)->Unit(benchmark::kMillisecond);
+
+// The comparison at equal cost: SAKI's banded solver stopped after the fewest iterations that
+// bring the cost within 1 % of where Ceres ends (each solver to its own tolerance ends at a
+// different cost: a time-to-target comparison, the target Ceres's final cost).
+void BM_BandedToCeresCost(benchmark::State& state) {
+  const Seeded s;
+  wholebody::Evaluator evaluator(s.ip.problem);
+  const Eigen::VectorXd x0 = evaluator.Pack(s.ip.problem.z_init);
+  Eigen::VectorXd xc = x0;
+  const double target = SolveWithCeres(s, evaluator, &xc).final_cost;
+  wholebody::BandedSolver solver(s.ip.problem);
+  wholebody::SolverOptions options = CompareOptions();
+  wholebody::SolverReport report;
+  for (int iterations = 1; iterations <= CompareOptions().max_iterations; ++iterations) {
+    options.max_iterations = iterations;
+    Eigen::VectorXd x = x0;
+    report = solver.Solve(&x, options);
+    if (report.final_cost <= 1.01 * target || report.converged) break;
+  }
+  for (auto _ : state) {
+    Eigen::VectorXd x = x0;
+    report = solver.Solve(&x, options);
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.counters["cost"] = report.final_cost;
+  state.counters["target"] = target;
+  state.counters["iterations"] = report.iterations;
+}
+BENCHMARK(BM_BandedToCeresCost)->Unit(benchmark::kMillisecond);
 
 }  // namespace
