@@ -190,19 +190,27 @@ bool FactorBlocksFixed(std::vector<MatrixXd>& B, int K, int first, int end) {
 // triangular solve by columns (contiguous updates), the backward one by dot products. Measured:
 // K = 102, n = 10: 29 → 23.5 µs; K = 200, n = 17: 125 → 95 µs against the plain loops below
 // (which serve other sizes).
+// Fixed-size views of the factor's blocks and of x's samples.
 template <int N>
-void ForwardFixed(const std::vector<MatrixXd>& B, int lo, int begin, int end, double* x) {
+struct FixedView {
   using M = Eigen::Matrix<double, N, N>;
   using V = Eigen::Matrix<double, N, 1>;
-  auto at = [&](int i, int j) {
+  const std::vector<MatrixXd>& B;
+  double* x;
+  Eigen::Map<const M> at(int i, int j) const {
     return Eigen::Map<const M>(B[Evaluator::BlockIndex(i, j)].data());
-  };
-  auto seg = [&](int k) { return Eigen::Map<V>(x + k * N); };
+  }
+  Eigen::Map<V> seg(int k) const { return Eigen::Map<V>(x + k * N); }
+};
+
+template <int N>
+void ForwardFixed(const std::vector<MatrixXd>& B, int lo, int begin, int end, double* x) {
+  const FixedView<N> f{B, x};
   for (int k = begin; k < end; ++k) {  // forward: L y = b
-    auto y = seg(k);
-    if (k - 1 >= lo) y.noalias() -= at(k, k - 1) * seg(k - 1);
-    if (k - 2 >= lo) y.noalias() -= at(k, k - 2) * seg(k - 2);
-    const auto L = at(k, k);
+    auto y = f.seg(k);
+    if (k - 1 >= lo) y.noalias() -= f.at(k, k - 1) * f.seg(k - 1);
+    if (k - 2 >= lo) y.noalias() -= f.at(k, k - 2) * f.seg(k - 2);
+    const auto L = f.at(k, k);
     for (int r = 0; r < N; ++r) {  // column by column: contiguous updates
       y[r] /= L(r, r);
       for (int i = r + 1; i < N; ++i) y[i] -= L(i, r) * y[r];
@@ -212,17 +220,12 @@ void ForwardFixed(const std::vector<MatrixXd>& B, int lo, int begin, int end, do
 
 template <int N>
 void BackwardFixed(const std::vector<MatrixXd>& B, int K, int begin, int end, double* x) {
-  using M = Eigen::Matrix<double, N, N>;
-  using V = Eigen::Matrix<double, N, 1>;
-  auto at = [&](int i, int j) {
-    return Eigen::Map<const M>(B[Evaluator::BlockIndex(i, j)].data());
-  };
-  auto seg = [&](int k) { return Eigen::Map<V>(x + k * N); };
+  const FixedView<N> f{B, x};
   for (int k = end - 1; k >= begin; --k) {  // backward: Lᵀ x = y
-    auto v = seg(k);
-    if (k + 1 < K) v.noalias() -= at(k + 1, k).transpose() * seg(k + 1);
-    if (k + 2 < K) v.noalias() -= at(k + 2, k).transpose() * seg(k + 2);
-    const auto L = at(k, k);
+    auto v = f.seg(k);
+    if (k + 1 < K) v.noalias() -= f.at(k + 1, k).transpose() * f.seg(k + 1);
+    if (k + 2 < K) v.noalias() -= f.at(k + 2, k).transpose() * f.seg(k + 2);
+    const auto L = f.at(k, k);
     for (int i = N - 1; i >= 0; --i) {
       const int m = N - 1 - i;
       v[i] = (v[i] - L.col(i).tail(m).dot(v.tail(m))) / L(i, i);
@@ -323,6 +326,26 @@ void BandedCholesky::Backward(const std::vector<MatrixXd>& L, int begin, int end
 namespace {
 // Fewest free samples for the two-ended factorization (BandedSolver::FactorTwisted).
 constexpr int kMinTwistedSamples = 32;
+
+// Variable i of sample k held in the lower blocks B of K samples: with `column`, its row and
+// column of the diagonal block zero with a unit pivot and its column of the blocks below zero;
+// its row of the blocks left of it zero (without `column`, only in the columns before
+// `left_before`). Holding it zeroes that row in the factor too (a zero row stays zero under
+// right-multiplication by L⁻ᵀ).
+void HoldVariable(std::vector<MatrixXd>* B, int K, int k, int i, bool column,
+                  int left_before = std::numeric_limits<int>::max()) {
+  auto at = [&](int a, int b) -> MatrixXd& { return (*B)[Evaluator::BlockIndex(a, b)]; };
+  if (column) {
+    MatrixXd& D = at(k, k);
+    D.row(i).setZero();
+    D.col(i).setZero();
+    D(i, i) = 1.0;
+    if (k + 1 < K) at(k + 1, k).col(i).setZero();
+    if (k + 2 < K) at(k + 2, k).col(i).setZero();
+  }
+  if (k >= 1 && (column || k - 1 < left_before)) at(k, k - 1).row(i).setZero();
+  if (k >= 2 && (column || k - 2 < left_before)) at(k, k - 2).row(i).setZero();
+}
 }  // namespace
 
 BandedSolver::BandedSolver(const Problem& problem)
@@ -396,31 +419,10 @@ void BandedSolver::LoadMirrored(int r, double lambda) {
   }
 }
 
-void BandedSolver::HoldMirrored(int r, int i) {
-  auto at = [&](int a, int b) -> MatrixXd& { return M_[Evaluator::BlockIndex(a, b)]; };
-  MatrixXd& D = at(r, r);
-  D.row(i).setZero();
-  D.col(i).setZero();
-  D(i, i) = 1.0;
-  if (r + 1 < Kb_) at(r + 1, r).col(i).setZero();
-  if (r + 2 < Kb_) at(r + 2, r).col(i).setZero();
-  if (r >= 1) at(r, r - 1).row(i).setZero();
-  if (r >= 2) at(r, r - 2).row(i).setZero();
-}
+void BandedSolver::HoldMirrored(int r, int i) { HoldVariable(&M_, Kb_, r, i, true); }
 
 void BandedSolver::HoldTop(int k, int i, bool column) {
-  auto at = [&](int a, int b) -> MatrixXd& { return L_[Evaluator::BlockIndex(a, b)]; };
-  if (column) {
-    MatrixXd& D = at(k, k);
-    D.row(i).setZero();
-    D.col(i).setZero();
-    D(i, i) = 1.0;
-    if (k + 1 < K_) at(k + 1, k).col(i).setZero();
-    if (k + 2 < K_) at(k + 2, k).col(i).setZero();
-  }
-  // The rows of the blocks left of column k; for a separator sample only those in the top.
-  if (k >= 1 && (column || k - 1 < m_)) at(k, k - 1).row(i).setZero();
-  if (k >= 2 && (column || k - 2 < m_)) at(k, k - 2).row(i).setZero();
+  HoldVariable(&L_, K_, k, i, column, m_);  // a separator sample: only its rows in the top
 }
 
 bool BandedSolver::FactorTwisted(int top_first, int bottom_first, double lambda) {
@@ -539,15 +541,7 @@ bool BandedSolver::ComputeStep(const VectorXd& x, double lambda, int* factorizat
       for (int k = first; k < K_; ++k) LoadColumn(k, lambda);
       for (int k = first; k < K_; ++k) {
         for (int i = 0; i < n_; ++i) {
-          if (!held_[k * n_ + i]) continue;
-          MatrixXd& D = at(L_, k, k);
-          D.row(i).setZero();
-          D.col(i).setZero();
-          D(i, i) = 1.0;
-          if (k + 1 < K_) at(L_, k + 1, k).col(i).setZero();
-          if (k + 2 < K_) at(L_, k + 2, k).col(i).setZero();
-          if (k >= 1) at(L_, k, k - 1).row(i).setZero();
-          if (k >= 2) at(L_, k, k - 2).row(i).setZero();
+          if (held_[k * n_ + i]) HoldVariable(&L_, K_, k, i, true);
         }
       }
       if (!cholesky_.Factor(&L_, first)) return false;

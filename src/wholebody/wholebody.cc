@@ -11,6 +11,7 @@
 
 #include "core/error.h"
 #include "wholebody/retime.h"
+#include "wholebody/worker.h"
 
 namespace saki::wholebody {
 
@@ -516,16 +517,13 @@ InvocationPlan Replan(const robot::Model& model, const InvocationPlan& source,
   }
   out.z = SolveProblem(out.problem, solver, &report);
   out.summary.solve_seconds = Seconds(t0);
-  t0 = std::chrono::steady_clock::now();
-  MeasureErrors(out.problem, out.z, &out.summary, boundary + 1);
-  Judge(out.problem, report, options, &out.summary);
-  out.summary.measure_seconds = Seconds(t0);
-  t0 = std::chrono::steady_clock::now();
   out.summary.base_yaw = source.summary.base_yaw;
   out.summary.time_scale = source.summary.time_scale;
   out.summary.candidates_tried = 1;
 
-  // Timing: the source plan up to the boundary's plan sample, then the rest retimed from its state.
+  // Timing: the source plan up to the boundary's plan sample, then the rest retimed from its state
+  // — here, while the errors are measured on the solver's worker thread (the two read the solved
+  // path only; the replan's two most expensive parts after the solve, about equal).
   const int pb = source.plan_index[boundary];
   std::vector<VectorXd> rest(out.z.begin() + boundary, out.z.end());
   std::vector<GripperEvent> rest_gripper;
@@ -534,9 +532,19 @@ InvocationPlan Replan(const robot::Model& model, const InvocationPlan& source,
   }
   std::vector<int> rest_index;
   RetimeResult first_piece;
-  const robot::TimedPlan tail =
-      TimePath(model, rest, rest_gripper, source.plan.zdot[pb], options.gripper_dwell, &rest_index,
-               &first_piece, options.acceleration_reserve);
+  robot::TimedPlan tail;
+  auto measure = [&] {
+    const auto t_measure = std::chrono::steady_clock::now();
+    MeasureErrors(out.problem, out.z, &out.summary, boundary + 1);
+    Judge(out.problem, report, options, &out.summary);
+    out.summary.measure_seconds = Seconds(t_measure);
+  };
+  t0 = std::chrono::steady_clock::now();
+  auto retime = [&] {
+    tail = TimePath(model, rest, rest_gripper, source.plan.zdot[pb], options.gripper_dwell,
+                    &rest_index, &first_piece, options.acceleration_reserve);
+  };
+  internal::RunBoth(retime, measure);
   out.summary.start_excursion = first_piece.start_excursion;
   if (out.summary.status == Status::kOk &&
       first_piece.start_excursion > options.max_start_excursion) {
