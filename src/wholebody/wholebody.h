@@ -62,7 +62,8 @@ struct Summary {
   double time_scale = 1;
   double seconds = 0;  ///< solve (all candidates) and retiming
   /// Where the time went, over all candidates: building the problems, seeding, the banded
-  /// solves, error measurement and retiming [s].
+  /// solves, error measurement and retiming [s] (in a replan the last two run at the same time,
+  /// on two threads).
   double build_seconds = 0, seed_seconds = 0, solve_seconds = 0, measure_seconds = 0,
          retime_seconds = 0;
 };
