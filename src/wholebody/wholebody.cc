@@ -406,6 +406,7 @@ InvocationPlan Solve(const robot::Model& model, const grounding::InvocationTarge
       to_object.norm() > 0.3 ? std::atan2(to_object.y(), to_object.x()) : z_start[2];
   InvocationPlan best;
   bool have = false;
+  bool best_timed = false;  // best.plan already holds its timed plan (retimed while measured)
   int tried = 0;
   double t_build = 0, t_seed = 0, t_solve = 0, t_measure = 0;
   auto try_offsets = [&](const std::vector<double>& offsets, const BuildOptions& build) {
@@ -423,15 +424,37 @@ InvocationPlan Solve(const robot::Model& model, const grounding::InvocationTarge
       SolverReport report;
       candidate.z = SolveProblem(candidate.problem, options.solver, &report);
       t_solve += Seconds(t0);
+      // While the errors are measured, an idle worker thread times the candidate's path in case
+      // it is the one kept (the same plan as timing it afterwards; nothing is done on a busy or
+      // absent worker, nor kept when the timing fails — the kept candidate is then timed below).
+      bool timed = false;
+      auto retime = [&] {
+        try {
+          candidate.plan = TimePath(model, candidate.z, candidate.problem.gripper,
+                                    VectorXd::Zero(model.nz()), options.gripper_dwell,
+                                    &candidate.plan_index, nullptr, options.acceleration_reserve);
+          timed = true;
+        } catch (const std::exception&) {
+          timed = false;
+        }
+      };
+      const bool posted = internal::RunOnWorker(retime);
       t0 = std::chrono::steady_clock::now();
-      MeasureErrors(candidate.problem, candidate.z, &candidate.summary);
-      Judge(candidate.problem, report, options, &candidate.summary);
+      try {
+        MeasureErrors(candidate.problem, candidate.z, &candidate.summary);
+        Judge(candidate.problem, report, options, &candidate.summary);
+      } catch (...) {
+        if (posted) internal::FinishOnWorker();
+        throw;
+      }
       t_measure += Seconds(t0);
+      if (posted && !internal::FinishOnWorker()) timed = false;  // taken back: not timed
       candidate.summary.base_yaw = toward + offset;
       candidate.summary.time_scale = build.time_scale;
       ++tried;
       if (!have || Better(candidate.summary, best.summary)) {
         best = std::move(candidate);
+        best_timed = timed;
         have = true;
       }
     }
@@ -457,9 +480,11 @@ InvocationPlan Solve(const robot::Model& model, const grounding::InvocationTarge
   }
   best.summary.candidates_tried = tried;
   const auto t_retime = std::chrono::steady_clock::now();
-  best.plan =
-      TimePath(model, best.z, best.problem.gripper, VectorXd::Zero(model.nz()),
-               options.gripper_dwell, &best.plan_index, nullptr, options.acceleration_reserve);
+  if (!best_timed) {
+    best.plan =
+        TimePath(model, best.z, best.problem.gripper, VectorXd::Zero(model.nz()),
+                 options.gripper_dwell, &best.plan_index, nullptr, options.acceleration_reserve);
+  }
   best.summary.retime_seconds = Seconds(t_retime);
   best.summary.build_seconds = t_build;
   best.summary.seed_seconds = t_seed;

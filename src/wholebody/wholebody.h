@@ -62,8 +62,10 @@ struct Summary {
   double time_scale = 1;
   double seconds = 0;  ///< solve (all candidates) and retiming
   /// Where the time went, over all candidates: building the problems, seeding, the banded
-  /// solves, error measurement and retiming [s] (in a replan the last two run at the same time,
-  /// on two threads).
+  /// solves, error measurement and retiming [s]. Measuring and retiming overlap: a replan
+  /// retimes while its errors are measured on the solver's worker thread, and a solve's
+  /// candidates are timed there while measured (retime_seconds is then only what timing the kept
+  /// candidate took afterwards: zero when it was timed already).
   double build_seconds = 0, seed_seconds = 0, solve_seconds = 0, measure_seconds = 0,
          retime_seconds = 0;
 };
