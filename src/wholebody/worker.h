@@ -1,8 +1,9 @@
 #pragma once
 
 // The solver's second thread (internal to wholebody/): one process-wide worker that runs half of
-// an evaluation (Evaluator::SplitEvaluations) or half of a factorization (BandedSolver), claimed
-// by one caller at a time. A solve hands it work every few tens of microseconds, and waking a
+// an evaluation (Evaluator::SplitEvaluations), half of a factorization or solve (BandedSolver),
+// or the timing of a solved path while its errors are measured (Solve, Replan), claimed by one
+// caller at a time. A solve hands it work every few tens of microseconds, and waking a
 // sleeping thread costs tens of microseconds on a VM, so both sides spin briefly before they sleep
 // on a condition variable. Nothing here allocates. Whatever runs here computes the same numbers as
 // when the caller runs it itself: results never depend on the threads the machine has.
