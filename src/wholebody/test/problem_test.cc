@@ -402,8 +402,13 @@ TEST(BandedSolverTest, ReachesGoalsRespectsBoundsAndKeepsFixedSamples) {
 // A long problem whose solve splits its evaluations factors from both ends at once (top and
 // bottom halves, then the separator): the steps are the plain factorization's up to rounding,
 // with variables held on their bounds (the base's far targets pull the arm's joints onto them).
-TEST(BandedSolverTest, TwoEndedFactorizationStepsLikeThePlainOne) {
+// n = 10 (the base and one arm: the kernels fixed at compile time) and 7 (the arm alone, the
+// base held where it is: the general kernels).
+class TwoEndedTest : public ::testing::TestWithParam<bool> {};
+
+TEST_P(TwoEndedTest, FactorizationStepsLikeThePlainOne) {
   Problem P = EveryTerm(60, 6, 0.35);
+  if (!GetParam()) P.dofs.erase(P.dofs.begin(), P.dofs.begin() + 3);
   BandedSolver two_ended(P), plain(P);
   const Eigen::VectorXd x0 = two_ended.evaluator().Pack(P.z_init);
   SolverOptions o;
@@ -429,6 +434,8 @@ TEST(BandedSolverTest, TwoEndedFactorizationStepsLikeThePlainOne) {
   EXPECT_GT(on_bounds, 0);
   EXPECT_GT(ra.factorizations, ra.iterations);  // some steps put variables on bounds
 }
+INSTANTIATE_TEST_SUITE_P(BandedSolverTest, TwoEndedTest, ::testing::Values(true, false),
+                         [](const auto& p) { return p.param ? "WithBase" : "ArmOnly"; });
 
 // K = 48: long enough for split evaluations (with more than two iterations; the first such solve
 // allocates the helper evaluator and starts the worker thread).
