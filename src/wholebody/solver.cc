@@ -96,20 +96,21 @@ void SolveRightLowerTransposed(const double* L, double* S, int n_runtime) {
   }
 }
 
-// Block columns [first, end) of the factor of a matrix with K block rows.
+// Block columns [first, end) of the factor of a matrix with K block rows; the columns before
+// `lo` are decoupled (their blocks are zero and not read).
 template <int N>
-bool FactorBlocks(std::vector<MatrixXd>& B, int K, int n_runtime, int first, int end) {
+bool FactorBlocks(std::vector<MatrixXd>& B, int K, int n_runtime, int first, int end, int lo) {
   const int n = Size<N>(n_runtime);
   auto at = [&](int i, int j) { return B[Evaluator::BlockIndex(i, j)].data(); };
   for (int k = first; k < end; ++k) {
     double* D = at(k, k);
-    if (k >= 1) SubtractLowerAAt<N>(D, at(k, k - 1), n);
-    if (k >= 2) SubtractLowerAAt<N>(D, at(k, k - 2), n);
+    if (k - 1 >= lo) SubtractLowerAAt<N>(D, at(k, k - 1), n);
+    if (k - 2 >= lo) SubtractLowerAAt<N>(D, at(k, k - 2), n);
     if (!CholeskyInPlace<N>(D, n)) return false;
     // L_{k+1,k} = (S − L_{k+1,k−1} L_{k,k−1}ᵀ) L_kk⁻ᵀ; L_{k+2,k} = S L_kk⁻ᵀ.
     if (k + 1 < K) {
       double* S = at(k + 1, k);
-      if (k >= 1) SubtractABt<N>(S, at(k + 1, k - 1), at(k, k - 1), n);
+      if (k - 1 >= lo) SubtractABt<N>(S, at(k + 1, k - 1), at(k, k - 1), n);
       SolveRightLowerTransposed<N>(D, S, n);
     }
     if (k + 2 < K) SolveRightLowerTransposed<N>(D, at(k + 2, k), n);
@@ -168,17 +169,17 @@ void FactorOffDiagonalFixed(double* S, const double* A, const double* B, const d
 }
 
 template <int N>
-bool FactorBlocksFixed(std::vector<MatrixXd>& B, int K, int first, int end) {
+bool FactorBlocksFixed(std::vector<MatrixXd>& B, int K, int first, int end, int lo) {
   auto at = [&](int i, int j) { return B[Evaluator::BlockIndex(i, j)].data(); };
   for (int k = first; k < end; ++k) {
     double* D = at(k, k);
-    if (!FactorDiagonalFixed<N>(D, k >= 1 ? at(k, k - 1) : nullptr,
-                                k >= 2 ? at(k, k - 2) : nullptr)) {
+    if (!FactorDiagonalFixed<N>(D, k - 1 >= lo ? at(k, k - 1) : nullptr,
+                                k - 2 >= lo ? at(k, k - 2) : nullptr)) {
       return false;
     }
     if (k + 1 < K) {
-      FactorOffDiagonalFixed<N>(at(k + 1, k), k >= 1 ? at(k + 1, k - 1) : nullptr,
-                                k >= 1 ? at(k, k - 1) : nullptr, D);
+      FactorOffDiagonalFixed<N>(at(k + 1, k), k - 1 >= lo ? at(k + 1, k - 1) : nullptr,
+                                k - 1 >= lo ? at(k, k - 1) : nullptr, D);
     }
     if (k + 2 < K) FactorOffDiagonalFixed<N>(at(k + 2, k), nullptr, nullptr, D);
   }
@@ -282,14 +283,14 @@ bool BandedCholesky::Factor(std::vector<MatrixXd>* blocks, int first) const {
   return FactorRange(blocks, first, K_);
 }
 
-bool BandedCholesky::FactorRange(std::vector<MatrixXd>* blocks, int begin, int end) const {
+bool BandedCholesky::FactorRange(std::vector<MatrixXd>* blocks, int begin, int end, int lo) const {
   switch (n_) {
     case 10:
-      return FactorBlocksFixed<10>(*blocks, K_, begin, end);
+      return FactorBlocksFixed<10>(*blocks, K_, begin, end, lo);
     case 17:
-      return FactorBlocksFixed<17>(*blocks, K_, begin, end);
+      return FactorBlocksFixed<17>(*blocks, K_, begin, end, lo);
     default:
-      return FactorBlocks<0>(*blocks, K_, n_, begin, end);
+      return FactorBlocks<0>(*blocks, K_, n_, begin, end, lo);
   }
 }
 
@@ -435,7 +436,7 @@ bool BandedSolver::FactorTwisted(int top_first, int bottom_first, double lambda)
         if (held(k, i)) HoldTop(k, i, true);
       }
     }
-    top_ok = cholesky_.FactorRange(&L_, top_first, m_);
+    top_ok = cholesky_.FactorRange(&L_, top_first, m_, fixed_);
   };
   BandedCholesky mirrored(Kb_, n_);
   auto bottom = [&] {
@@ -544,7 +545,7 @@ bool BandedSolver::ComputeStep(const VectorXd& x, double lambda, int* factorizat
           if (held_[k * n_ + i]) HoldVariable(&L_, K_, k, i, true);
         }
       }
-      if (!cholesky_.Factor(&L_, first)) return false;
+      if (!cholesky_.FactorRange(&L_, first, K_, fixed_)) return false;
     }
     ++*factorizations;
     // Right-hand side −(g + H d) on the free variables, d the held steps (damping does not act

@@ -26,8 +26,10 @@ class BandedCholesky {
   /// trailing part after a change confined to samples ≥ `first`, or skips a decoupled prefix.
   bool Factor(std::vector<Eigen::MatrixXd>* blocks, int first = 0) const;
   /// Factors block columns [begin, end) only, as Factor does from `begin` (the blocks of the
-  /// columns after them keep the values they have: the Schur complement's is what remains).
-  bool FactorRange(std::vector<Eigen::MatrixXd>* blocks, int begin, int end) const;
+  /// columns after them keep the values they have: the Schur complement's is what remains). The
+  /// samples before `lo` (≤ begin) are decoupled: their blocks reaching rows ≥ `lo` are zero and
+  /// not read (a fixed prefix; with Factor, every block before `first` is read).
+  bool FactorRange(std::vector<Eigen::MatrixXd>* blocks, int begin, int end, int lo = 0) const;
   /// Solves (L Lᵀ) x = b in place with the factored blocks. With `first` > 0 the samples before
   /// `first` are taken as decoupled from the rest (their blocks are not read) and their entries of
   /// b are left as they are.
