@@ -510,9 +510,6 @@ void BandedSolver::SolveTwisted(VectorXd* b) {
 }
 
 bool BandedSolver::ComputeStep(const VectorXd& x, double lambda, int* factorizations) {
-  auto at = [&](std::vector<MatrixXd>& B, int i, int j) -> MatrixXd& {
-    return B[Evaluator::BlockIndex(i, j)];
-  };
   const int N = K_ * n_;
   // Variables that would leave their bounds are put on them and held there; the others are
   // solved again with those steps fixed (a few rounds), so that the step is a minimiser of the
@@ -522,11 +519,7 @@ bool BandedSolver::ComputeStep(const VectorXd& x, double lambda, int* factorizat
     fixed_step_[j] = 0;
   }
   // The fixed prefix is decoupled from the free samples (its variables are held): the factor
-  // starts at the first free sample, whose couplings to the prefix are zero.
-  for (int k = std::max(fixed_, 1); k < std::min(fixed_ + 2, K_); ++k) {
-    if (k - 1 < fixed_) at(L_, k, k - 1).setZero();
-    if (k - 2 >= 0 && k - 2 < fixed_) at(L_, k, k - 2).setZero();
-  }
+  // starts at the first free sample and never reads the blocks coupling it to the prefix.
   // After a round that put new variables on bounds, only the factor's columns from the first
   // sample with a new hold are recomputed: holding variable i of sample k zeroes row i of the
   // factor's blocks left of column k (right-multiplication by L⁻ᵀ keeps a zero row zero), and
