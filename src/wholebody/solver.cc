@@ -378,6 +378,7 @@ BandedSolver::BandedSolver(const Problem& problem)
   if (free >= kMinTwistedSamples) {
     m_ = fixed_ + (free - 2) / 2;
     Kb_ = K_ - m_;
+    mirrored_ = BandedCholesky(Kb_, n_);
     M_.assign(3 * Kb_, MatrixXd::Zero(n_, n_));
     xb_.setZero(Kb_ * n_);
   }
@@ -438,7 +439,6 @@ bool BandedSolver::FactorTwisted(int top_first, int bottom_first, double lambda)
     }
     top_ok = cholesky_.FactorRange(&L_, top_first, m_, fixed_);
   };
-  BandedCholesky mirrored(Kb_, n_);
   auto bottom = [&] {
     for (int r = bottom_first; r < Kb_ - 2; ++r) LoadMirrored(r, lambda);
     for (int r = bottom_first; r < Kb_ - 2; ++r) {
@@ -446,7 +446,7 @@ bool BandedSolver::FactorTwisted(int top_first, int bottom_first, double lambda)
         if (held(K_ - 1 - r, i)) HoldMirrored(r, i);
       }
     }
-    bottom_ok = mirrored.FactorRange(&M_, bottom_first, Kb_ - 2);
+    bottom_ok = mirrored_.FactorRange(&M_, bottom_first, Kb_ - 2);
   };
   const bool top_work = top_first < m_, bottom_work = bottom_first < Kb_ - 2;
   if (top_work && bottom_work) {
@@ -476,7 +476,7 @@ bool BandedSolver::FactorTwisted(int top_first, int bottom_first, double lambda)
   mir(sep_m, sep_m).noalias() -= B * B.transpose();
   mir(sep_m1, sep_m1).noalias() -= C * C.transpose();
   mir(sep_m, sep_m1).noalias() -= A * C.transpose();  // row m_, column m_ + 1
-  return mirrored.FactorRange(&M_, Kb_ - 2, Kb_);
+  return mirrored_.FactorRange(&M_, Kb_ - 2, Kb_);
 }
 
 void BandedSolver::SolveTwisted(VectorXd* b) {
@@ -485,9 +485,8 @@ void BandedSolver::SolveTwisted(VectorXd* b) {
   for (int r = 0; r < Kb_; ++r) {
     std::copy_n(x + (K_ - 1 - r) * n_, n_, xb + r * n_);
   }
-  const BandedCholesky mirrored(Kb_, n_);
   auto top_forward = [&] { cholesky_.Forward(L_, fixed_, fixed_, m_, x); };
-  auto bottom_forward = [&] { mirrored.Forward(M_, 0, 0, Kb_ - 2, xb); };
+  auto bottom_forward = [&] { mirrored_.Forward(M_, 0, 0, Kb_ - 2, xb); };
   internal::RunBoth(top_forward, bottom_forward);
   // The separator's right-hand side less the top's part, its forward and backward solves.
   auto top_block = [&](int a, int c) {
@@ -497,12 +496,12 @@ void BandedSolver::SolveTwisted(VectorXd* b) {
   seg(xb, Kb_ - 1).noalias() -= top_block(m_, m_ - 1) * seg(x, m_ - 1);
   seg(xb, Kb_ - 1).noalias() -= top_block(m_, m_ - 2) * seg(x, m_ - 2);
   seg(xb, Kb_ - 2).noalias() -= top_block(m_ + 1, m_ - 1) * seg(x, m_ - 1);
-  mirrored.Forward(M_, 0, Kb_ - 2, Kb_, xb);
-  mirrored.Backward(M_, Kb_ - 2, Kb_, xb);
+  mirrored_.Forward(M_, 0, Kb_ - 2, Kb_, xb);
+  mirrored_.Backward(M_, Kb_ - 2, Kb_, xb);
   seg(x, m_) = seg(xb, Kb_ - 1);
   seg(x, m_ + 1) = seg(xb, Kb_ - 2);
   auto top_backward = [&] { cholesky_.Backward(L_, fixed_, m_, x); };
-  auto bottom_backward = [&] { mirrored.Backward(M_, 0, Kb_ - 2, xb); };
+  auto bottom_backward = [&] { mirrored_.Backward(M_, 0, Kb_ - 2, xb); };
   internal::RunBoth(top_backward, bottom_backward);
   for (int r = 0; r < Kb_ - 2; ++r) {
     std::copy_n(xb + r * n_, n_, x + (K_ - 1 - r) * n_);

@@ -125,6 +125,7 @@ class BandedSolver {
   std::vector<char> active_, held_;
   bool twisted_ = false;
   int m_ = 0, Kb_ = 0;              // separator {m_, m_ + 1}; M_ holds samples m_ … K − 1
+  BandedCholesky mirrored_{0, 0};   // the kernels over M_ (Kb_ samples)
   std::vector<Eigen::MatrixXd> M_;  // mirrored lower blocks
   Eigen::VectorXd xb_;              // mirrored right-hand side
 };

@@ -438,17 +438,13 @@ InvocationPlan Solve(const robot::Model& model, const grounding::InvocationTarge
           timed = false;
         }
       };
-      const bool posted = internal::RunOnWorker(retime);
-      t0 = std::chrono::steady_clock::now();
-      try {
+      auto measure = [&] {
+        const auto t_measure_start = std::chrono::steady_clock::now();
         MeasureErrors(candidate.problem, candidate.z, &candidate.summary);
         Judge(candidate.problem, report, options, &candidate.summary);
-      } catch (...) {
-        if (posted) internal::FinishOnWorker();
-        throw;
-      }
-      t_measure += Seconds(t0);
-      if (posted && !internal::FinishOnWorker()) timed = false;  // taken back: not timed
+        t_measure += Seconds(t_measure_start);
+      };
+      if (!internal::RunHereMaybeThere(measure, retime)) timed = false;  // not taken: not timed
       candidate.summary.base_yaw = toward + offset;
       candidate.summary.time_scale = build.time_scale;
       ++tried;

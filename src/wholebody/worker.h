@@ -38,4 +38,18 @@ void RunBoth(A& here, B& there) {
   if (!posted || !FinishOnWorker()) there();
 }
 
+// Runs `here` on this thread and, if the worker is free and takes it in time, `there` on the
+// worker meanwhile (speculative work: nothing runs `there` otherwise). True when `there` ran.
+template <class A, class B>
+bool RunHereMaybeThere(A& here, B& there) {
+  const bool posted = RunOnWorker(there);
+  try {
+    here();
+  } catch (...) {
+    if (posted) FinishOnWorker();
+    throw;
+  }
+  return posted && FinishOnWorker();
+}
+
 }  // namespace saki::wholebody::internal
