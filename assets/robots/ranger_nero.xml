@@ -252,14 +252,14 @@
     <numeric name="saki:arm:left:max_velocity" data="2.0 2.0 2.0 2.0 2.6 2.6 2.6"/>
     <numeric name="saki:arm:left:max_acceleration" data="6 6 6 6 8 8 8"/>
     <numeric name="saki:arm:left:home" data="0.25 1.2 0 2.0 0 0.9 0"/>
-    <numeric name="saki:arm:left:stow" data="0 1.55 0 0.65 0 0.8 0"/>
+    <numeric name="saki:arm:left:stow" data="0 1.55 0 0.65 0 0.8 1.57"/>
     <text name="saki:arm:right:joints" data="right_j1 right_j2 right_j3 right_j4 right_j5 right_j6 right_j7"/>
     <text name="saki:arm:right:tcp" data="right_tcp"/>
     <text name="saki:arm:right:fingers" data="right_finger_a right_finger_b"/>
     <numeric name="saki:arm:right:max_velocity" data="2.0 2.0 2.0 2.0 2.6 2.6 2.6"/>
     <numeric name="saki:arm:right:max_acceleration" data="6 6 6 6 8 8 8"/>
     <numeric name="saki:arm:right:home" data="-0.25 1.2 0 2.0 0 0.9 0"/>
-    <numeric name="saki:arm:right:stow" data="0 1.55 0 0.65 0 0.8 0"/>
+    <numeric name="saki:arm:right:stow" data="0 1.55 0 0.65 0 0.8 1.57"/>
     <text name="saki:cameras" data="head_left head_right"/>
     <numeric name="saki:camera:head_left:resolution" data="640 480"/>
     <numeric name="saki:camera:head_right:resolution" data="640 480"/>

@@ -43,6 +43,8 @@ void AddRobotCommands(CLI::App& app) {
                 r.jacobian_frame.c_str());
     std::printf("  Jacobian vs finite differences:    %.3e  (%s)\n",
                 r.jacobian_vs_finite_differences, r.finite_difference_frame.c_str());
+    std::printf("  collision geoms vs MuJoCo (%2d):    %.3e  (%s)\n", r.collision_geoms,
+                r.collision_vs_mujoco, r.collision_geom.c_str());
     const bool ok = r.worst() <= options->tolerance;
     std::printf("%s: largest disagreement %.3e %s tolerance %.1e\n", ok ? "OK" : "FAILED",
                 r.worst(), ok ? "<=" : ">", options->tolerance);

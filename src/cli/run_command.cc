@@ -64,6 +64,7 @@ void AddRunCommand(CLI::App& app) {
     std::string render;
     double render_every = 0;
     bool truth = false;
+    std::string plans;
   };
   auto o = std::make_shared<Options>();
   AddTrialFlags(cmd, o.get(), "--world");
@@ -78,6 +79,10 @@ void AddRunCommand(CLI::App& app) {
                 "Also write OUT/truth.jsonl: the simulator's poses of the free objects and the "
                 "grippers' openings and TCP poses every 0.1 s (for analysis; the executive never "
                 "sees it)");
+  cmd->add_option("--plans", o->plans,
+                  "Folder for every plan the executive sends (plan_<id>.plan.json, the run log's "
+                  "plan id) with the targets, scene estimate and start it was solved from (the "
+                  "inputs of saki plan) and its plots");
   cmd->callback([o] {
     eval::TrialOptions t;
     t.world = o->world;
@@ -93,6 +98,7 @@ void AddRunCommand(CLI::App& app) {
     t.render_every = o->render_every;
     t.print_key_frames = true;
     if (o->truth) t.truth_trace = t.out / "truth.jsonl";
+    t.plans = o->plans;
     const eval::TrialResult r = eval::RunTrial(t);
     if (!r.check.empty()) std::printf("check: %s\n", r.check.c_str());
     std::printf(

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <memory>
 
 #include "assembly/assembly.h"
@@ -10,10 +11,15 @@
 #include "core/error.h"
 #include "core/format.h"
 #include "execution/run_log.h"
+#include "grounding/targets.h"
+#include "robot/start_file.h"
+#include "scene/scene.h"
 #include "sim/image.h"
 #include "sim/renderer.h"
 #include "sim/simulated_camera.h"
 #include "sim/task_world.h"
+#include "wholebody/plan_file.h"
+#include "wholebody/plots.h"
 
 namespace saki::eval {
 
@@ -60,8 +66,8 @@ TrialResult RunTrial(const TrialOptions& o) {
     }
     frames.push_back(std::move(pair));
   };
-  // The truth trace: every free object's pose, the grippers' openings and their TCP poses (from
-  // the simulator's joint positions).
+  // The truth trace: every free object's pose, the robot's configuration (Model::config_names()
+  // order), the grippers' openings and their TCP poses (from the simulator's joint positions).
   std::unique_ptr<execution::RunLog> trace;
   std::vector<std::pair<std::string, int>> free_bodies;
   auto pose_entry = [](const core::SE3& X) {  // position, then quaternion w, x, y, z
@@ -74,11 +80,23 @@ TrialResult RunTrial(const TrialOptions& o) {
     execution::LogRecord r("truth", backend.now());
     for (const auto& [name, id] : free_bodies) r.Add(name, pose_entry(world.BodyPose(id)));
     const Eigen::VectorXd z = world.Configuration();
+    r.Add("z", z);
     for (int arm = 0; arm < static_cast<int>(world.robot().arms().size()); ++arm) {
       r.Add(core::Format("gripper%d", arm), world.GripperOpening(arm));
       r.Add(core::Format("tcp%d", arm),
             pose_entry(world.robot().Pose(world.robot().arms()[arm].tcp, z)));
     }
+    std::string contacts;  // "body/body distance-mm", the deepest per pair
+    std::map<std::pair<std::string, std::string>, double> deepest;
+    for (const sim::World::Contact& c : world.Contacts()) {
+      auto [it, fresh] = deepest.try_emplace({c.body1, c.body2}, c.distance);
+      if (!fresh) it->second = std::min(it->second, c.distance);
+    }
+    for (const auto& [pair, d] : deepest) {
+      contacts += core::Format("%s%s/%s %.1f", contacts.empty() ? "" : "; ", pair.first.c_str(),
+                               pair.second.c_str(), 1e3 * d);
+    }
+    r.Add("contacts", contacts);
     trace->Write(r);
   };
   if (!o.truth_trace.empty()) {
@@ -91,6 +109,33 @@ TrialResult RunTrial(const TrialOptions& o) {
       if (state.time + 1e-9 < next_truth) return;
       next_truth = state.time + 0.1;
       write_truth();
+    };
+  }
+  if (!o.plans.empty()) {
+    std::filesystem::create_directories(o.plans);
+    options.on_plan = [&](const execution::SentPlan& sent) {
+      const robot::Model& model = world.robot();
+      const std::filesystem::path stem =
+          o.plans / core::Format("plan_%llu", static_cast<unsigned long long>(sent.id));
+      wholebody::PlanFile file;
+      file.robot = (o.out / "world" / "robot.xml").string();
+      file.joint_names.assign(model.config_names().begin() + 3, model.config_names().end());
+      file.invocations.push_back(wholebody::ToPlanned(model, *sent.plan, *sent.targets, 0));
+      wholebody::SavePlanFile(stem.string() + ".plan.json", file);
+      grounding::Targets targets;
+      targets.format = grounding::kTargetsFormat;
+      targets.invocations.push_back(*sent.targets);
+      grounding::SaveTargets(stem.string() + ".targets.json", targets);
+      scene::SaveScene(stem.string() + ".scene.json", *sent.scene);
+      robot::RobotStart start;
+      const Eigen::VectorXd& z0 = sent.plan->z.front();
+      start.x = z0[0];
+      start.y = z0[1];
+      start.yaw = z0[2];
+      start.configuration = z0;
+      robot::SaveRobotStart(stem.string() + ".robot-state.json", start);
+      wholebody::WritePlanPlots(stem.string() + "_plots", model, {*sent.plan}, {sent.targets},
+                                *sent.scene);
     };
   }
   if (!o.render.empty()) {

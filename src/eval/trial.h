@@ -22,11 +22,16 @@ struct TrialOptions {
   std::filesystem::path render;   ///< key frames here when not empty
   double render_every = 0;        ///< [s] extra key frames while executing
   bool print_key_frames = false;  ///< say each key frame on stdout
-  /// When set, the simulator's true poses of the free objects (and the grippers' openings and
-  /// TCP poses) are
-  /// written here every 0.1 s as JSON lines, for analysing a failure against the run log. The
-  /// harness writes it; nothing of it reaches the executive.
+  /// When set, the simulator's true poses of the free objects (and the robot's configuration,
+  /// the grippers' openings and TCP poses) are written here every 0.1 s as JSON lines, for
+  /// analysing a failure against the run log. The harness writes it; nothing of it reaches the
+  /// executive.
   std::filesystem::path truth_trace;
+  /// When set, every plan the executive sends is written here as plan_<id>.plan.json (its id
+  /// in the run log's "promotion" records) beside the targets, scene estimate and start it was
+  /// solved from (plan_<id>.targets.json, .scene.json, .robot-state.json: the inputs of `saki
+  /// plan`) and its plots (plan_<id>_plots/).
+  std::filesystem::path plans;
 };
 
 /// How a trial went: the executive's result, the world's verdict, and the cause of a failure.

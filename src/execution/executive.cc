@@ -253,6 +253,9 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
   source.plan.id = next_plan_id_++;
   source.plan.start_time = robot_.now();
   robot_.Send(source.plan, source.plan.start_time);
+  if (options_.on_plan) {
+    options_.on_plan({source.plan.id, inv.id, false, 0, &source, &targets, &estimator_.scene()});
+  }
   KeyMoment(state, inv.id + " start");
   log_.Write(LogRecord("promotion", robot_.now())
                  .Add("plan", static_cast<double>(source.plan.id))
@@ -461,6 +464,10 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
                    .Add("plan", static_cast<double>(replan.plan.id))
                    .Add("switch_time", switch_time)
                    .Add("final_target", Vec3(revised.targets.samples.back().position)));
+    if (options_.on_plan) {
+      options_.on_plan({replan.plan.id, inv.id, true, source.plan.id, &replan, &revised.targets,
+                        &estimator_.scene()});
+    }
     pending_targets = revised.targets;
     pending_reference = reference_xy();
     pending = std::move(replan);

@@ -17,6 +17,17 @@
 
 namespace saki::execution {
 
+/// A plan as the executive sent it (ExecutiveOptions::on_plan).
+struct SentPlan {
+  std::uint64_t id = 0;  ///< the plan's id in the run log's "promotion" records
+  std::string invocation;
+  bool replacement = false;  ///< a replan from a continuation boundary of plan `source`
+  std::uint64_t source = 0;
+  const wholebody::InvocationPlan* plan = nullptr;
+  const grounding::InvocationTargets* targets = nullptr;
+  const scene::Scene* scene = nullptr;  ///< the estimate it was solved against
+};
+
 struct ExecutiveOptions {
   double tick = 0.01;  ///< [s] loop period (100 Hz): report, observations, maybe a replan
   /// [s] the continuation boundary lies this far after the latest robot report: every plan
@@ -57,6 +68,10 @@ struct ExecutiveOptions {
   /// Called after every tick's robot report, scans included (e.g. to trace the simulation).
   std::function<void(const robot::RobotState&)> on_tick;
   double state_log_period = 0.1;  ///< [s] between "state" records (base pose, TCP positions)
+  /// Called with every plan the executive sends (initial and promoted replacements), with the
+  /// targets and scene estimate it was solved against and the configuration it starts from
+  /// (e.g. to write them for `saki plan` and the plots).
+  std::function<void(const SentPlan&)> on_plan;
   EstimatorOptions estimator = DefaultEstimator();
   static EstimatorOptions DefaultEstimator() {
     EstimatorOptions e;

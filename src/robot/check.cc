@@ -34,7 +34,8 @@ void Keep(double value, const char* frame, double* worst, std::string* where) {
 }  // namespace
 
 double KinematicsCheck::worst() const {
-  return std::max({pose_vs_mujoco, jacobian_vs_mujoco, jacobian_vs_finite_differences});
+  return std::max(
+      {pose_vs_mujoco, jacobian_vs_mujoco, jacobian_vs_finite_differences, collision_vs_mujoco});
 }
 
 KinematicsCheck CheckKinematics(const std::filesystem::path& mjcf, int samples,
@@ -88,6 +89,7 @@ KinematicsCheck CheckKinematics(const std::filesystem::path& mjcf, int samples,
   }
 
   KinematicsCheck report;
+  report.collision_geoms = static_cast<int>(model.collision_geoms().size());
   report.samples = samples;
   report.frames = static_cast<int>(compared.size());
   std::mt19937_64 rng(seed);
@@ -108,9 +110,29 @@ KinematicsCheck CheckKinematics(const std::filesystem::path& mjcf, int samples,
     }
     mju_copy(d->qpos, m->qpos0, m->nq);
     for (int i = 0; i < nz; ++i) d->qpos[qpos_adr[i]] = z[i];
+    // Sliding collision geoms (fingers) at a random travel.
+    std::vector<double> travel(model.collision_geoms().size(), 0.0);
+    for (std::size_t g = 0; g < travel.size(); ++g) {
+      const CollisionGeom& c = model.collision_geoms()[g];
+      if (c.slide_joint.empty()) continue;
+      travel[g] = c.slide_min + (c.slide_max - c.slide_min) * u(rng);
+      const int j = mj_name2id(m.get(), mjOBJ_JOINT, c.slide_joint.c_str());
+      d->qpos[m->jnt_qposadr[j]] = m->qpos0[m->jnt_qposadr[j]] + travel[g];
+    }
     mj_kinematics(m.get(), d.get());
     mj_comPos(m.get(), d.get());
     mj_camlight(m.get(), d.get());
+    for (std::size_t g = 0; g < travel.size(); ++g) {
+      const CollisionGeom& c = model.collision_geoms()[g];
+      const core::SE3 X_BG(c.X_BG.rotation(), c.X_BG.translation() + c.slide_axis * travel[g]);
+      const core::SE3 X = model.Pose(c.body, z) * X_BG;
+      const Eigen::Vector3d p(d->geom_xpos[3 * c.geom], d->geom_xpos[3 * c.geom + 1],
+                              d->geom_xpos[3 * c.geom + 2]);
+      Keep(std::max(
+               (X.translation() - p).cwiseAbs().maxCoeff(),
+               (X.rotation().matrix() - MjMatrix(d->geom_xmat + 9 * c.geom)).cwiseAbs().maxCoeff()),
+           c.name.c_str(), &report.collision_vs_mujoco, &report.collision_geom);
+    }
     for (const Compared& c : compared) {
       const core::SE3 X = model.Pose(c.frame, z);
       const Eigen::Vector3d p(c.xpos[0], c.xpos[1], c.xpos[2]);

@@ -289,19 +289,44 @@ Model Model::FromMjModel(const mjModel& m, std::string source) {
   }
   // Collision geometry: colliding geoms on bodies that move with z (frames of bodies 1.. come
   // first, in body order).
+  // A geom whose body slides on one limited joint outside z (a finger) against a parent that
+  // moves with z is given in the parent's frame with its travel.
+  auto slides_on_parent = [&](int b) {
+    const int parent = m.body_parentid[b];
+    if (parent <= 0 || m.body_jntnum[b] != 1 || m.body_mocapid[b] >= 0) return false;
+    const int j = m.body_jntadr[b];
+    if (m.jnt_type[j] != mjJNT_SLIDE || !m.jnt_limited[j] || z_of_joint[j] >= 0) return false;
+    const Frame& p = model.frames_[parent - 1];
+    return p.refusal.empty() && !p.dofs.empty();
+  };
   for (int g = 0; g < m.ngeom; ++g) {
     if (m.geom_contype[g] == 0 && m.geom_conaffinity[g] == 0) continue;
     const int b = m.geom_bodyid[g];
     if (b <= 0) continue;
-    const Frame& body = model.frames_[b - 1];
-    if (!body.refusal.empty() || body.dofs.empty()) continue;
+    const Frame& own = model.frames_[b - 1];
+    const bool sliding = !own.refusal.empty() && slides_on_parent(b);
+    if ((!own.refusal.empty() && !sliding) || (!sliding && own.dofs.empty())) continue;
+    const int host = sliding ? m.body_parentid[b] : b;
+    const Frame& body = model.frames_[host - 1];
     CollisionGeom c;
-    c.body = FrameIndex{b - 1};
+    c.geom = g;
+    c.body = FrameIndex{host - 1};
     c.body_name = body.name;
     c.name = name_of(mjOBJ_GEOM, g);
-    if (c.name.empty()) c.name = body.name + "#" + std::to_string(g);
+    if (c.name.empty()) c.name = own.name + "#" + std::to_string(g);
     c.X_BG = core::SE3(core::SO3::FromMatrix(QuatToMatrix(m.geom_quat + 4 * g), 1e-5),
                        Vec(m.geom_pos + 3 * g));
+    if (sliding) {
+      const int j = m.body_jntadr[b];
+      const core::SE3 X_HB(core::SO3::FromMatrix(QuatToMatrix(m.body_quat + 4 * b), 1e-5),
+                           Vec(m.body_pos + 3 * b));
+      c.X_BG = X_HB * c.X_BG;
+      c.slide_joint = name_of(mjOBJ_JOINT, j);
+      c.slide_axis = X_HB.rotation().matrix() * Vec(m.jnt_axis + 3 * j).normalized();
+      const double ref = m.qpos0[m.jnt_qposadr[j]];
+      c.slide_min = m.jnt_range[2 * j] - ref;
+      c.slide_max = m.jnt_range[2 * j + 1] - ref;
+    }
     switch (m.geom_type[g]) {
       case mjGEOM_SPHERE:
         c.shape = CollisionGeom::Shape::kSphere;

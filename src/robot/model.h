@@ -48,15 +48,24 @@ struct ArmDescription {
 };
 
 /// A collision geometry of the robot (an MJCF geom with contype or conaffinity set, on a body
-/// that moves with z): what clearance costs approximate by spheres and boxes.
+/// that moves with z, or on a body that slides on one limited joint outside z against such a
+/// body, as a gripper's finger does): what clearance costs approximate by spheres and boxes.
 struct CollisionGeom {
   enum class Shape { kSphere, kCapsule, kCylinder, kBox, kOther };
   std::string name;  ///< the geom's name, or "<body>#<index>" when unnamed
+  int geom = -1;     ///< its MuJoCo geom id
   FrameIndex body;   ///< the body it is fixed to (a FrameKind::kBody frame)
   std::string body_name;
   core::SE3 X_BG;  ///< geom frame in the body frame
   Shape shape = Shape::kOther;
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< MuJoCo's size: radius, half-length, ...
+  /// A geom on a sliding body (a finger): its slide joint, and its travel from X_BG (the pose
+  /// at the joint's reference position) along `slide_axis` (unit, in `body`'s frame) over
+  /// [slide_min, slide_max] [m]: the joint's range less its reference. `body` is then the body
+  /// the slide is mounted on. Empty: the geom is rigid to `body`.
+  std::string slide_joint;
+  Eigen::Vector3d slide_axis = Eigen::Vector3d::Zero();
+  double slide_min = 0, slide_max = 0;
 };
 
 /// A camera on the robot: its frame (OpenCV convention) and intrinsics.
@@ -108,7 +117,8 @@ class Model {
   /// Arm by name ("left"); throws if absent.
   const ArmDescription& arm(std::string_view name) const;
   const std::vector<CameraDescription>& cameras() const { return cameras_; }
-  /// The robot's collision geometries (geoms that collide and move with z), in MJCF order.
+  /// The robot's collision geometries (geoms that collide and move with z, and those that
+  /// slide against such a body: CollisionGeom::slide_joint), in MJCF order.
   const std::vector<CollisionGeom>& collision_geoms() const { return collision_geoms_; }
   /// Camera by name; throws if absent.
   const CameraDescription& camera(std::string_view name) const;

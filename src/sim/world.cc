@@ -187,6 +187,21 @@ bool World::Pinched(int body) const {
   return false;
 }
 
+std::vector<World::Contact> World::Contacts() const {
+  std::vector<Contact> out;
+  auto name = [&](int body) {
+    const char* n = mj_id2name(m_, mjOBJ_BODY, body);
+    return n != nullptr ? std::string(n) : "body " + std::to_string(body);
+  };
+  for (int c = 0; c < d_->ncon; ++c) {
+    const int b1 = m_->geom_bodyid[d_->contact[c].geom1];
+    const int b2 = m_->geom_bodyid[d_->contact[c].geom2];
+    if (b1 == 0 || b2 == 0) continue;
+    out.push_back({name(b1), name(b2), d_->contact[c].dist});
+  }
+  return out;
+}
+
 int World::BodyId(std::string_view name) const {
   const int id = mj_name2id(m_, mjOBJ_BODY, std::string(name).c_str());
   if (id < 0) throw Error(file_.string() + ": no body named \"" + std::string(name) + "\"");

@@ -59,6 +59,13 @@ class World {
   /// Whether `body` touches both fingers of one gripper (held in a pinch), from the current
   /// contacts.
   bool Pinched(int body) const;
+  /// A current contact between two bodies (MuJoCo's, after the last step or forward pass).
+  struct Contact {
+    std::string body1, body2;
+    double distance = 0;  ///< [m] signed: negative is penetration
+  };
+  /// The current contacts, except those with the world body itself (the floor).
+  std::vector<Contact> Contacts() const;
   /// Places a body that has a free joint (ground truth setup; zero velocity).
   void SetFreeBodyPose(int body, const core::SE3& X_WB);
 

@@ -398,15 +398,35 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
       manipulated = b.entity;
     }
   }
-  // Problem samples [lo, hi] over which an arm's TCP targets come within contact_reach of a box
-  // (lo > hi: never). A range that starts at the grasp extends back over the straight final
+  // How far each arm's gripper reaches from its TCP: the farthest surface of its gripper
+  // group's spheres (the finger pads' tips at the open width, 3.5 cm past the TCP).
+  std::vector<double> gripper_extent(model.arms().size(), 0.0);
+  {
+    const Eigen::VectorXd z_home = model.HomeConfiguration();
+    for (std::size_t a = 0; a < model.arms().size(); ++a) {
+      const int group =
+          model.arms()[a].name == "left" ? Problem::kGroupLeftGripper : Problem::kGroupRightGripper;
+      const core::SE3 X_WT = model.Pose(model.arms()[a].tcp, z_home);
+      for (const Sphere& sphere : P.spheres) {
+        if (sphere.group != group) continue;
+        const Vector3d c = model.Pose(sphere.body, z_home) * sphere.center;
+        gripper_extent[a] =
+            std::max(gripper_extent[a], (c - X_WT.translation()).norm() + sphere.radius);
+      }
+    }
+  }
+  // Problem samples [lo, hi] over which an arm's gripper comes within contact_reach of a box
+  // at its TCP targets (lo > hi: never): targets within contact_reach plus the gripper's extent
+  // from its TCP. A range that starts at the grasp extends back over the straight final
   // approach, one that ends at the release over the retreat: there the gripper works at the
   // entity (a table under a grasp, a container it releases into). Elsewhere the entity
   // constrains the gripper like any other part.
   const int K_all = P.K(), A_first = out.first_transport, A_last = out.last_transport;
   auto near_targets = [&](const Box& box, skill::ArmChoice which) {
     const Matrix3d Rb = box.pose.rotation().matrix();
-    const Vector3d reach = box.half_size + Vector3d::Constant(options.contact_reach);
+    const int arm_index = ArmIndex(model, which, targets.invocation);
+    const Vector3d reach =
+        box.half_size + Vector3d::Constant(options.contact_reach + gripper_extent[arm_index]);
     int lo = K_all, hi = -1;
     for (std::size_t j = 0; j < targets.samples.size(); ++j) {
       const ArmTarget* t = TargetOf(targets.samples[j], which);

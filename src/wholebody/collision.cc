@@ -20,15 +20,6 @@ std::vector<Vector3d> Chain(const Vector3d& centre, const Vector3d& axis, double
   return out;
 }
 
-// Whether `body` is one of the arm's fingers: the body that carries one of its finger joints
-// (MJCF names "<arm>_finger_*" by the robot's convention, see assets/robots/ranger_nero.xml).
-bool IsFingerBody(const robot::Model& model, int arm, const std::string& body) {
-  for (const std::string& joint : model.arms()[arm].finger_joints) {
-    if (joint == body) return true;
-  }
-  return false;
-}
-
 }  // namespace
 
 RobotCollision RobotCollisionModel(const robot::Model& model) {
@@ -116,15 +107,12 @@ RobotCollision RobotCollisionModel(const robot::Model& model) {
         const double r = rest.norm();
         Vector3d centre = c;
         double half = std::max(0.0, geom.size[axis] - r);
-        // A finger's pad slides outward as the gripper opens: model it at the open width (the
-        // widest the fingers get), offset from the gripper axis along the pad's side. Its chain
-        // runs to the pad's ends: ending r short of them, as for the links, left the tip's
-        // corners up to 8 mm outside the spheres (a fingertip passes nearest to a table).
-        if (arm_index >= 0 && IsFingerBody(model, arm_index, geom.body_name)) {
-          const Vector3d side(c.x(), c.y(), 0.0);
-          if (side.norm() > 1e-9) {
-            centre += side.normalized() * (0.5 * model.arms()[arm_index].max_opening);
-          }
+        // A finger's pad slides outward as the gripper opens: model it at the end of its
+        // travel (the widest the fingers get). Its chain runs to the pad's ends: ending r short
+        // of them, as for the links, left the tip's corners up to 8 mm outside the spheres (a
+        // fingertip passes nearest to a table).
+        if (!geom.slide_joint.empty()) {
+          centre += geom.slide_axis * geom.slide_max;
           half = geom.size[axis];
         }
         for (const Vector3d& p : Chain(centre, R.col(axis), half, std::max(r, 1e-3))) {

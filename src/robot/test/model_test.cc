@@ -61,6 +61,28 @@ TEST(ModelTest, EqualsMuJoCoAndFiniteDifferencesOnRandomConfigurations) {
   EXPECT_LT(check.pose_vs_mujoco, 1e-9) << "at " << check.pose_frame;
   EXPECT_LT(check.jacobian_vs_mujoco, 1e-9) << "at " << check.jacobian_frame;
   EXPECT_LT(check.jacobian_vs_finite_differences, 1e-8) << "at " << check.finite_difference_frame;
+  EXPECT_LT(check.collision_vs_mujoco, 1e-9) << "at " << check.collision_geom;
+}
+
+// The finger pads slide on joints outside z: they are collision geometry of the gripper body
+// they slide on, with their travel (planning used to leave them out: an idle arm's open fingers
+// caught a table's edge the plan never saw).
+TEST(ModelTest, FingerPadsAreCollisionGeometryWithTheirTravel) {
+  const Model model = Model::LoadMjcf(testing::BundledRobotPath());
+  int pads = 0;
+  for (const CollisionGeom& g : model.collision_geoms()) {
+    if (g.slide_joint.empty()) continue;
+    ++pads;
+    const std::string arm = g.slide_joint.substr(0, g.slide_joint.find('_'));
+    EXPECT_EQ(model.frame_name(g.body), arm + "_gripper") << g.name;
+    EXPECT_NEAR(g.slide_axis.norm(), 1.0, 1e-12) << g.name;
+    EXPECT_EQ(g.slide_min, 0.0) << g.name;
+    EXPECT_NEAR(g.slide_max, 0.05, 1e-12) << g.name;  // half the opening each
+    EXPECT_EQ(g.shape, CollisionGeom::Shape::kBox) << g.name;
+  }
+  EXPECT_EQ(pads, 4);
+  EXPECT_EQ(CheckKinematics(testing::BundledRobotPath(), 20, 7).collision_geoms,
+            static_cast<int>(model.collision_geoms().size()));
 }
 
 TEST(ModelTest, CompactJacobianIsTheFullOnesColumns) {
@@ -162,7 +184,7 @@ TEST(ModelTest, BadDescriptionsNameFileAndEntry) {
       {R"(<text name="saki:arm:left:tcp" data="left_tcp"/>)", "", "saki:arm:left:tcp"},
       {R"(data="0.25 1.2 0 2.0 0 0.9 0")", R"(data="0.25 1.2")",
        "saki:arm:left:home\" must have 7"},
-      {R"(data="0 1.55 0 0.65 0 0.8 0")", R"(data="0 1.55 0 0.65 0 2.0 0")",
+      {R"(data="0 1.55 0 0.65 0 0.8 1.57")", R"(data="0 1.55 0 0.65 0 2.0 1.57")",
        "saki:arm:left:stow: joint \"left_j6\" value 2.0"},
       {R"(data="base_x base_y base_yaw")", R"(data="base_x base_yaw base_y")",
        "must be a slide joint"},

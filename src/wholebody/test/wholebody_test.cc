@@ -140,12 +140,14 @@ struct CanRevision {
   grounding::RetargetResult revised;
   int boundary = 0;
 };
-CanRevision ReviseCanDisposal(const Eigen::Vector2d& shift, const SolveOptions& options = {}) {
+// `along`: where the boundary lies, as a fraction of the target samples (during the transfer).
+CanRevision ReviseCanDisposal(const Eigen::Vector2d& shift, const SolveOptions& options = {},
+                              double along = 1.0 / 3) {
   const robot::Model& model = testing::BundledRobot();
   CanRevision r{Compile("s4"), {}, {}, 0};
   const grounding::InvocationTargets& targets = r.task.targets.invocations.front();
   r.source = Solve(model, targets, r.task.scene, model.HomeConfiguration(), options);
-  const int j_b = static_cast<int>(targets.samples.size()) / 3;  // during the transfer
+  const int j_b = static_cast<int>(along * static_cast<double>(targets.samples.size()));
   r.revised = grounding::Retarget(targets, targets.samples[j_b].s, shift);
   r.boundary = r.source.problem.first_transport + j_b;
   return r;
@@ -216,13 +218,16 @@ TEST(ReplanTest, KeepsTheSourcePlanUpToTheBoundaryBitForBit) {
 // next sample, unchecked for collisions), so the replan is `timing_infeasible`, names the boundary
 // and the joint, and still keeps the prefix. The scenario depends on the bundled skill, the plan
 // and the build options: since the retreat holds the gripper's orientation (2026-12-21) the shift
-// that shows it is this one (-5, -5 cm before; a scan of ±8 cm found it at (-8, +5) and (-8, +8)).
+// that shows it was (-8, +5) cm a third of the way along (-5, -5 cm before). Since the finger
+// pads are in the collision model (2026-12-23) no shift within ±10 cm shows it there; at target
+// samples 35 and 38 of 72 (about half-way, as here) every shift of a ±8 cm grid does (carrying
+// left_j2 or left_j4 0.07-0.17 rad past the next sample).
 TEST(ReplanTest, AMotionTheRevisedPathCannotAbsorbIsReported) {
   const robot::Model& model = testing::BundledRobot();
   SolveOptions uncapped;
   uncapped.acceleration_reserve = 0;
   uncapped.replan_continuity_weight = 0;
-  const CanRevision rev = ReviseCanDisposal(Eigen::Vector2d(-0.08, 0.05), uncapped);
+  const CanRevision rev = ReviseCanDisposal(Eigen::Vector2d(-0.08, 0.05), uncapped, 0.5);
   ASSERT_EQ(rev.source.summary.status, Status::kOk) << rev.source.summary.message;
   const int boundary = rev.boundary;
   uncapped.replan_iterations = 0;
