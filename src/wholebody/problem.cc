@@ -263,6 +263,42 @@ Evaluator::Evaluator(const Problem& problem, const Evaluator* parent) : problem_
     }
     rigid_c_B_ = std::move(table);
   }
+  // Clusters (runs of spheres on one body) and the self pairs' cluster pairs.
+  cluster_of_.assign(S, -1);
+  for (std::size_t s = 0; s < S; ++s) {
+    if (s > 0 && problem_.spheres[s - 1].body == problem_.spheres[s].body) {
+      cluster_of_[s] = cluster_of_[s - 1];
+      ++clusters_.back().count;
+    } else {
+      cluster_of_[s] = static_cast<int>(clusters_.size());
+      clusters_.push_back({static_cast<int>(s), 1, 0.0});
+    }
+  }
+  for (Cluster& c : clusters_) {
+    Vector3d mean = Vector3d::Zero();
+    for (int s = c.first; s < c.first + c.count; ++s) mean += problem_.spheres[s].center;
+    mean /= c.count;
+    for (int s = c.first; s < c.first + c.count; ++s) {
+      c.radius = std::max(c.radius,
+                          (problem_.spheres[s].center - mean).norm() + problem_.spheres[s].radius);
+    }
+  }
+  for (const auto& pair : problem_.self_pairs) {
+    const std::array<int, 2> key{cluster_of_[pair[0]], cluster_of_[pair[1]]};
+    if (cluster_pairs_.empty() || cluster_pairs_.back() != key) {
+      const auto it = std::find(cluster_pairs_.begin(), cluster_pairs_.end(), key);
+      if (it == cluster_pairs_.end()) {
+        cluster_pairs_.push_back(key);
+        pair_clusters_.push_back(static_cast<int>(cluster_pairs_.size()) - 1);
+      } else {
+        pair_clusters_.push_back(static_cast<int>(it - cluster_pairs_.begin()));
+      }
+    } else {
+      pair_clusters_.push_back(static_cast<int>(cluster_pairs_.size()) - 1);
+    }
+  }
+  cluster_pair_near_.assign(cluster_pairs_.size(), 1);
+  cluster_c_.resize(clusters_.size());
   body_X_.resize(moving_bodies_.size());
   sphere_c_.resize(S);
   sphere_J_.assign(S, Eigen::MatrixXd::Zero(3, problem_.n()));
@@ -578,6 +614,21 @@ double Evaluator::Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* 
             b < 0 ? Vector3d(R_WB * rigid_c[s] + t_WB) : body_X_[b] * P.spheres[s].center;
         sphere_J_ready_[s] = 0;
       }
+      if (!Sink::kWantsInactive && !P.self_pairs.empty()) {
+        for (std::size_t c = 0; c < clusters_.size(); ++c) {
+          Vector3d mean = Vector3d::Zero();
+          for (int s = clusters_[c].first; s < clusters_[c].first + clusters_[c].count; ++s) {
+            mean += sphere_c_[s];
+          }
+          cluster_c_[c] = mean / clusters_[c].count;
+        }
+        for (std::size_t c = 0; c < cluster_pairs_.size(); ++c) {
+          const int a = cluster_pairs_[c][0], b = cluster_pairs_[c][1];
+          const double reach =
+              clusters_[a].radius + clusters_[b].radius + P.clearance_margin + 1e-9;
+          cluster_pair_near_[c] = (cluster_c_[a] - cluster_c_[b]).squaredNorm() <= reach * reach;
+        }
+      }
       // The sphere centre's Jacobian in variable columns (3 × n), computed on first use.
       auto sphere_jacobian = [&](int s) -> const Eigen::MatrixXd& {
         if (!sphere_J_ready_[s]) {
@@ -644,7 +695,9 @@ double Evaluator::Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* 
                -w.self_clearance * (R_WB * grad_B).transpose(), s, -1, true);
         }
       }
-      for (const auto& pair : P.self_pairs) {
+      for (std::size_t p = 0; p < P.self_pairs.size(); ++p) {
+        const auto& pair = P.self_pairs[p];
+        if (!Sink::kWantsInactive && !cluster_pair_near_[pair_clusters_[p]]) continue;
         const Vector3d diff = sphere_c_[pair[0]] - sphere_c_[pair[1]];
         const double dist = diff.norm();
         const double violation =

@@ -236,6 +236,30 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
     body_bound.push_back(box.half_size.norm());
   }
   std::vector<Vector3d> centres(P.spheres.size());
+  // The arm-against-arm pairs by body pair: a body's spheres lie within `body_radius` of their
+  // mean, so a body pair farther apart than both radii holds no touching pair.
+  std::vector<Vector3d> body_mean_local(bodies.size(), Vector3d::Zero()), body_mean(bodies.size());
+  std::vector<int> body_count(bodies.size(), 0);
+  std::vector<double> body_radius(bodies.size(), 0.0);
+  for (std::size_t s = 0; s < P.spheres.size(); ++s) {
+    body_mean_local[body_of[s]] += P.spheres[s].center;
+    ++body_count[body_of[s]];
+  }
+  for (std::size_t b = 0; b < bodies.size(); ++b) body_mean_local[b] /= body_count[b];
+  for (std::size_t s = 0; s < P.spheres.size(); ++s) {
+    const int b = body_of[s];
+    body_radius[b] = std::max(
+        body_radius[b], (P.spheres[s].center - body_mean_local[b]).norm() + P.spheres[s].radius);
+  }
+  std::vector<std::array<int, 2>> body_pairs;  // distinct, in pair order
+  std::vector<int> pair_body_pair;
+  for (const auto& pair : P.self_pairs) {
+    const std::array<int, 2> key{body_of[pair[0]], body_of[pair[1]]};
+    auto it = std::find(body_pairs.begin(), body_pairs.end(), key);
+    if (it == body_pairs.end()) it = body_pairs.insert(body_pairs.end(), key);
+    pair_body_pair.push_back(static_cast<int>(it - body_pairs.begin()));
+  }
+  std::vector<char> body_pair_near(body_pairs.size());
   auto deeper = [&](double depth, int k, const std::string& what) {
     if (depth > summary->max_penetration) {
       summary->max_penetration = depth;
@@ -284,8 +308,19 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
         }
       }
     }
-    for (const auto& pair : P.self_pairs) {
+    if (arms_near) {
+      for (std::size_t b = 0; b < bodies.size(); ++b)
+        body_mean[b] = X_bodies[b] * body_mean_local[b];
+      for (std::size_t q = 0; q < body_pairs.size(); ++q) {
+        const int a = body_pairs[q][0], b = body_pairs[q][1];
+        body_pair_near[q] =
+            (body_mean[a] - body_mean[b]).norm() < body_radius[a] + body_radius[b] + 1e-9;
+      }
+    }
+    for (std::size_t p = 0; p < P.self_pairs.size(); ++p) {
       if (!arms_near) break;
+      if (!body_pair_near[pair_body_pair[p]]) continue;
+      const auto& pair = P.self_pairs[p];
       const Sphere &a = P.spheres[pair[0]], &b = P.spheres[pair[1]];
       const double depth = a.radius + b.radius - (centres[pair[0]] - centres[pair[1]]).norm();
       if (depth > summary->max_penetration) deeper(depth, k, a.name + " inside " + b.name);
