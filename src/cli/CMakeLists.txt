@@ -111,7 +111,15 @@ foreach(seed 0 1)
                 -o ${PROJECT_BINARY_DIR}/test_out/run_s4_${seed})
 endforeach()
 saki_cli_test(run_s4_seed2 0 "truth: .*run_s4_2/truth.jsonl.*outcome: (success|failure [(])" run
-              --world s4 --seed 2 --truth -o ${PROJECT_BINARY_DIR}/test_out/run_s4_2)
+              --world s4 --seed 2 --truth -o ${PROJECT_BINARY_DIR}/test_out/run_s4_2
+              --plans ${PROJECT_BINARY_DIR}/test_out/run_s4_2/plans)
+# The first invocation's plan it sent, with what it was solved from: valid files, and saki plan
+# solves them again.
+add_test(NAME cli_run_plans
+         COMMAND ${CMAKE_COMMAND} -DSAKI=$<TARGET_FILE:saki>
+                 -DDIR=${PROJECT_BINARY_DIR}/test_out/run_s4_2/plans
+                 -P ${PROJECT_SOURCE_DIR}/cmake/sent_plans_check.cmake)
+set_tests_properties(cli_run_plans PROPERTIES LABELS "unit;cli" DEPENDS cli_run_s4_seed2)
 saki_cli_test(run_unknown_world 2 "--world: s99 not in" run --world s99)
 saki_cli_test(log_plot 0 "wrote .*visual_update.svg.*wrote .*paths.svg" log plot
               ${PROJECT_BINARY_DIR}/test_out/run_s4_0/run.log.jsonl -o ${PROJECT_BINARY_DIR}/test_out/log_plot)

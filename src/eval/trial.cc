@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <numbers>
 
 #include "assembly/assembly.h"
 #include "core/assets.h"
@@ -131,7 +133,7 @@ TrialResult RunTrial(const TrialOptions& o) {
       const Eigen::VectorXd& z0 = sent.plan->z.front();
       start.x = z0[0];
       start.y = z0[1];
-      start.yaw = z0[2];
+      start.yaw = std::remainder(z0[2], 2 * std::numbers::pi);  // scans leave it unwrapped
       start.configuration = z0;
       robot::SaveRobotStart(stem.string() + ".robot-state.json", start);
       wholebody::WritePlanPlots(stem.string() + "_plots", model, {*sent.plan}, {sent.targets},

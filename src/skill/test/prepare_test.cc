@@ -96,9 +96,9 @@ TEST(BundledSkillsTest, AreAcceptedAndReproducibleFromTheirCommands) {
     EXPECT_EQ(bundled.task, task);
     // The track is either recovered from a recorded stereo demonstration (`saki record-demo
     // --task TASK --seed 1`, then `saki recover`; that the can's is reproduced exactly is checked
-    // by the slow DemoRecordingSlowTest) or `saki demo-track --task TASK --seed 1` (tape placement,
-    // pouring: scripts/regenerate-assets.sh says why), reproduced here; the skill is `saki prepare`
-    // of it.
+    // by the slow DemoRecordingSlowTest; since 2026-12-23 every bundled track is) or `saki
+    // demo-track --task TASK --seed 1` (SCRIPTED=1 scripts/regenerate-assets.sh), reproduced here;
+    // the skill is `saki prepare` of it.
     const perception::ObjectTrack track = perception::LoadTrack(track_file);
     const auto dir = test::TempDir("bundled");
     if (track.source.starts_with("saki demo-track")) {

@@ -62,9 +62,7 @@ TEST(SolveTest, BundledTransportsAreSolved) {
   const robot::Model& model = testing::BundledRobot();
   for (const char* name : {"l1", "s4", "s5", "tape_local"}) {
     const Task task = Compile(name);
-    // The local tape scene's table reaches within 0.3 m of the origin: start clear of it.
-    const std::string scene_name = name;
-    VectorXd z = model.HomeConfiguration(core::SE2(scene_name == "tape_local" ? -0.4 : 0.0, 0, 0));
+    VectorXd z = model.HomeConfiguration();
     std::printf("%s\n", name);
     for (const grounding::InvocationTargets& t : task.targets.invocations) {
       const InvocationPlan p = Solve(model, t, task.scene, z);
@@ -462,8 +460,7 @@ TEST(SolveTest, SupportingArmHoldsOnTheCommonTimeBase) {
   SolveOptions options;
   options.solver.function_tolerance = 1e-6;
   options.solver.max_iterations = 300;
-  const InvocationPlan p =
-      Solve(model, targets, task.scene, model.HomeConfiguration(core::SE2(-0.4, 0, 0)), options);
+  const InvocationPlan p = Solve(model, targets, task.scene, model.HomeConfiguration(), options);
   Print(p);
   ASSERT_EQ(p.summary.status, Status::kOk) << p.summary.message;
   ASSERT_GE(p.problem.supporting_arm, 0);
@@ -611,8 +608,9 @@ TEST(BuildTest, TheSupportKeepsTheGripperFartherOverTheFreeApproach) {
 // the approach line from behind the pre-grasp.
 TEST(SolveTest, TheFingersArriveTurnedAsTheyGrasp) {
   const robot::Model& model = testing::BundledRobot();
-  // L1's tape, from where its can disposal ends (the bundled local tape scene is at the edge of
-  // reach: there the guided candidates fail and the unguided fallback plans it).
+  // L1's tape, from where its can disposal ends (the local tape scene bundled before 2026-12-23,
+  // its basket 0.5 m deep on the table, was at the edge of reach: the guided candidates failed and
+  // the unguided fallback planned it).
   const Task l1 = Compile("l1");
   const InvocationPlan can =
       Solve(model, l1.targets.invocations.at(0), l1.scene, model.HomeConfiguration());
