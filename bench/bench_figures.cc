@@ -66,13 +66,22 @@ std::vector<Figure> Figures(const std::map<std::string, Median>& medians) {
     figures.push_back({"wholebody_iterations", counter("BM_BandedCanDisposal", "iterations"), ""});
   }
   if (ceres > 0 && banded > 0) figures.push_back({"ceres_ratio", ceres / banded, "x"});
-  // At equal cost: SAKI stopped once within 1 % of Ceres's final cost (BM_BandedToCeresCost).
-  const double to_ceres = time_ns("BM_BandedToCeresCost");
-  if (to_ceres > 0) {
-    figures.push_back({"wholebody_to_ceres_cost_ms", to_ceres / 1e6, "ms"});
+  // At equal cost: each solver stopped once within 1 % of the higher of the two final costs
+  // (BM_BandedToCeresCost, BM_CeresToBandedCost); the ratio only when both got there.
+  const double banded_to = time_ns("BM_BandedToCeresCost"),
+               ceres_to = time_ns("BM_CeresToBandedCost");
+  if (banded_to > 0) {
+    figures.push_back({"wholebody_to_equal_cost_ms", banded_to / 1e6, "ms"});
+    figures.push_back({"equal_cost_target", counter("BM_BandedToCeresCost", "target"), ""});
+  }
+  if (ceres_to > 0) {
+    figures.push_back({"ceres_to_equal_cost_ms", ceres_to / 1e6, "ms"});
     figures.push_back(
-        {"wholebody_to_ceres_cost_cost", counter("BM_BandedToCeresCost", "cost"), ""});
-    if (ceres > 0) figures.push_back({"ceres_ratio_equal_cost", ceres / to_ceres, "x"});
+        {"ceres_to_equal_cost_iterations", counter("BM_CeresToBandedCost", "iterations"), ""});
+  }
+  if (banded_to > 0 && ceres_to > 0 && counter("BM_BandedToCeresCost", "reached") > 0 &&
+      counter("BM_CeresToBandedCost", "reached") > 0) {
+    figures.push_back({"ceres_ratio_equal_cost", ceres_to / banded_to, "x"});
   }
   for (const auto& [args, suffix] :
        {std::pair{"102/10", "_k102_n10_us"}, std::pair{"200/17", "_k200_n17_us"}}) {

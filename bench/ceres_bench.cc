@@ -3,8 +3,8 @@
 // (Levenberg–Marquardt, SPARSE_NORMAL_CHOLESKY, one thread) and by SAKI's banded solver. Ceres
 // sees the problem as one residual block per sample window (the rows whose last sample is k, on
 // samples k − 2 … k: Evaluator::EvaluateWindow), fixed samples constant, joint bounds as bounds.
-// Each runs to its own tolerance (ceres_ratio); BM_BandedToCeresCost times SAKI to Ceres's final
-// cost (ceres_ratio_equal_cost).
+// Each runs to its own tolerance (ceres_ratio); BM_BandedToCeresCost and BM_CeresToBandedCost time
+// each to the higher of the two final costs (ceres_ratio_equal_cost).
 #include <benchmark/benchmark.h>
 #include <ceres/ceres.h>
 
@@ -70,8 +70,10 @@ struct Seeded {
 
 // Ceres on the seeded problem from x (the packed start); the timed part is ceres::Solve alone
 // when `state` is given (building the problem is paused).
+// `max_iterations` < 0: the compared options' limit.
 ceres::Solver::Summary SolveWithCeres(const Seeded& s, wholebody::Evaluator& evaluator,
-                                      Eigen::VectorXd* x, benchmark::State* state = nullptr) {
+                                      Eigen::VectorXd* x, benchmark::State* state = nullptr,
+                                      int max_iterations = -1) {
   const wholebody::Problem& P = s.ip.problem;
   const wholebody::SolverOptions ours = CompareOptions();
   const int n = P.n(), K = P.K();
@@ -106,7 +108,7 @@ ceres::Solver::Summary SolveWithCeres(const Seeded& s, wholebody::Evaluator& eva
   options.function_tolerance = ours.function_tolerance;
   options.gradient_tolerance = ours.gradient_tolerance;
   options.parameter_tolerance = ours.step_tolerance;
-  options.max_num_iterations = ours.max_iterations;
+  options.max_num_iterations = max_iterations >= 0 ? max_iterations : ours.max_iterations;
   options.initial_trust_region_radius = 1.0 / ours.initial_lambda;
   options.num_threads = 1;
   options.logging_type = ceres::SILENT;
@@ -148,23 +150,46 @@ void BM_BandedCanDisposal(benchmark::State& state) {
 }
 BENCHMARK(BM_BandedCanDisposal)->Unit(benchmark::kMillisecond);
 
-// The comparison at equal cost: SAKI's banded solver stopped after the fewest iterations that
-// bring the cost within 1 % of where Ceres ends (each solver to its own tolerance ends at a
-// different cost: a time-to-target comparison, the target Ceres's final cost).
+// The comparison at equal cost, a time-to-target one: each solver to its own tolerance ends at a
+// different cost, so the target is the higher of the two final costs plus 1 %, and each solver is
+// stopped after the fewest iterations that bring it there (the one that ends higher runs to its
+// end). Before the finger pads joined the collision model (2026-12-23) SAKI ended lower and Ceres
+// ran to its end; since, Ceres ends lower (2.82 against 3.23) and is the one stopped early.
+struct EqualCost {
+  double ceres_final = 0, banded_final = 0, target = 0;
+  int ceres_iterations = 0;  // Ceres's fewest iterations to the target
+};
+EqualCost EqualCostTarget(const Seeded& s, wholebody::Evaluator& evaluator,
+                          wholebody::BandedSolver& solver, const Eigen::VectorXd& x0) {
+  EqualCost e;
+  Eigen::VectorXd xc = x0, xb = x0;
+  const ceres::Solver::Summary ceres = SolveWithCeres(s, evaluator, &xc);
+  e.ceres_final = ceres.final_cost;
+  e.banded_final = solver.Solve(&xb, CompareOptions()).final_cost;
+  e.target = 1.01 * std::max(e.ceres_final, e.banded_final);
+  e.ceres_iterations = static_cast<int>(ceres.iterations.size()) - 1;
+  for (const ceres::IterationSummary& it : ceres.iterations) {  // iteration 0: the start
+    if (it.cost <= e.target) {
+      e.ceres_iterations = it.iteration;
+      break;
+    }
+  }
+  return e;
+}
+
 void BM_BandedToCeresCost(benchmark::State& state) {
   const Seeded s;
   wholebody::Evaluator evaluator(s.ip.problem);
   const Eigen::VectorXd x0 = evaluator.Pack(s.ip.problem.z_init);
-  Eigen::VectorXd xc = x0;
-  const double target = SolveWithCeres(s, evaluator, &xc).final_cost;
   wholebody::BandedSolver solver(s.ip.problem);
+  const EqualCost e = EqualCostTarget(s, evaluator, solver, x0);
   wholebody::SolverOptions options = CompareOptions();
   wholebody::SolverReport report;
   for (int iterations = 1; iterations <= CompareOptions().max_iterations; ++iterations) {
     options.max_iterations = iterations;
     Eigen::VectorXd x = x0;
     report = solver.Solve(&x, options);
-    if (report.final_cost <= 1.01 * target || report.converged) break;
+    if (report.final_cost <= e.target || report.converged) break;
   }
   for (auto _ : state) {
     Eigen::VectorXd x = x0;
@@ -172,9 +197,29 @@ void BM_BandedToCeresCost(benchmark::State& state) {
     benchmark::DoNotOptimize(x.data());
   }
   state.counters["cost"] = report.final_cost;
-  state.counters["target"] = target;
+  state.counters["target"] = e.target;
   state.counters["iterations"] = report.iterations;
+  state.counters["reached"] = report.final_cost <= e.target;
 }
 BENCHMARK(BM_BandedToCeresCost)->Unit(benchmark::kMillisecond);
+
+void BM_CeresToBandedCost(benchmark::State& state) {
+  const Seeded s;
+  wholebody::Evaluator evaluator(s.ip.problem);
+  const Eigen::VectorXd x0 = evaluator.Pack(s.ip.problem.z_init);
+  wholebody::BandedSolver solver(s.ip.problem);
+  const EqualCost e = EqualCostTarget(s, evaluator, solver, x0);
+  ceres::Solver::Summary summary;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Eigen::VectorXd x = x0;
+    summary = SolveWithCeres(s, evaluator, &x, &state, e.ceres_iterations);
+  }
+  state.counters["cost"] = summary.final_cost;
+  state.counters["target"] = e.target;
+  state.counters["iterations"] = static_cast<double>(summary.iterations.size()) - 1;
+  state.counters["reached"] = summary.final_cost <= e.target;
+}
+BENCHMARK(BM_CeresToBandedCost)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -283,21 +283,20 @@ Evaluator::Evaluator(const Problem& problem, const Evaluator* parent) : problem_
                           (problem_.spheres[s].center - mean).norm() + problem_.spheres[s].radius);
     }
   }
-  for (const auto& pair : problem_.self_pairs) {
+  for (std::size_t p = 0; p < problem_.self_pairs.size(); ++p) {
+    const auto& pair = problem_.self_pairs[p];
     const std::array<int, 2> key{cluster_of_[pair[0]], cluster_of_[pair[1]]};
-    if (cluster_pairs_.empty() || cluster_pairs_.back() != key) {
-      const auto it = std::find(cluster_pairs_.begin(), cluster_pairs_.end(), key);
-      if (it == cluster_pairs_.end()) {
-        cluster_pairs_.push_back(key);
-        pair_clusters_.push_back(static_cast<int>(cluster_pairs_.size()) - 1);
-      } else {
-        pair_clusters_.push_back(static_cast<int>(it - cluster_pairs_.begin()));
-      }
-    } else {
-      pair_clusters_.push_back(static_cast<int>(cluster_pairs_.size()) - 1);
+    auto it = std::find(cluster_pairs_.begin(), cluster_pairs_.end(), key);
+    if (it == cluster_pairs_.end()) it = cluster_pairs_.insert(cluster_pairs_.end(), key);
+    const int index = static_cast<int>(it - cluster_pairs_.begin());
+    if (pair_runs_.empty() || pair_runs_.back().cluster_pair != index) {
+      pair_runs_.push_back({static_cast<int>(p), static_cast<int>(p), index});
     }
+    pair_runs_.back().end = static_cast<int>(p) + 1;
   }
   cluster_pair_near_.assign(cluster_pairs_.size(), 1);
+  active_boxes_.reserve(obstacles_.size());
+  cluster_box_near_.assign(clusters_.size() * obstacles_.size(), 1);
   cluster_c_.resize(clusters_.size());
   body_X_.resize(moving_bodies_.size());
   sphere_c_.resize(S);
@@ -614,13 +613,27 @@ double Evaluator::Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* 
             b < 0 ? Vector3d(R_WB * rigid_c[s] + t_WB) : body_X_[b] * P.spheres[s].center;
         sphere_J_ready_[s] = 0;
       }
-      if (!Sink::kWantsInactive && !P.self_pairs.empty()) {
+      active_boxes_.clear();
+      for (std::size_t b = 0; b < obstacles_.size(); ++b) {
+        if (k >= obstacles_[b].first_sample && k <= obstacles_[b].last_sample) {
+          active_boxes_.push_back(static_cast<int>(b));
+        }
+      }
+      const std::size_t A = active_boxes_.size();
+      if (!Sink::kWantsInactive) {
         for (std::size_t c = 0; c < clusters_.size(); ++c) {
           Vector3d mean = Vector3d::Zero();
           for (int s = clusters_[c].first; s < clusters_[c].first + clusters_[c].count; ++s) {
             mean += sphere_c_[s];
           }
           cluster_c_[c] = mean / clusters_[c].count;
+          for (std::size_t a = 0; a < A; ++a) {
+            const BoxCache& box = obstacles_[active_boxes_[a]];
+            const double reach =
+                box.bound + clusters_[c].radius + P.clearance_margin + box.extra_margin + 1e-9;
+            cluster_box_near_[c * A + a] =
+                (cluster_c_[c] - box.center).squaredNorm() <= reach * reach;
+          }
         }
         for (std::size_t c = 0; c < cluster_pairs_.size(); ++c) {
           const int a = cluster_pairs_[c][0], b = cluster_pairs_[c][1];
@@ -667,8 +680,11 @@ double Evaluator::Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* 
         const Sphere& sphere = P.spheres[s];
         const Vector3d& c = sphere_c_[s];
         const unsigned bit = 1u << sphere.group;
-        for (const BoxCache& box : obstacles_) {
-          if ((box.ignore_groups & bit) || k < box.first_sample || k > box.last_sample) continue;
+        const char* near_box = cluster_box_near_.data() + cluster_of_[s] * A;
+        for (std::size_t a = 0; a < A; ++a) {
+          const BoxCache& box = obstacles_[active_boxes_[a]];
+          if (box.ignore_groups & bit) continue;
+          if (!Sink::kWantsInactive && !near_box[a]) continue;
           const double margin =
               P.clearance_margin + ((box.extra_margin_groups & bit) ? box.extra_margin : 0.0);
           // Broad phase: bounding spheres.
@@ -695,19 +711,21 @@ double Evaluator::Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* 
                -w.self_clearance * (R_WB * grad_B).transpose(), s, -1, true);
         }
       }
-      for (std::size_t p = 0; p < P.self_pairs.size(); ++p) {
-        const auto& pair = P.self_pairs[p];
-        if (!Sink::kWantsInactive && !cluster_pair_near_[pair_clusters_[p]]) continue;
-        const Vector3d diff = sphere_c_[pair[0]] - sphere_c_[pair[1]];
-        const double dist = diff.norm();
-        const double violation =
-            P.clearance_margin + P.spheres[pair[0]].radius + P.spheres[pair[1]].radius - dist;
-        if (violation <= 0 && !Sink::kWantsInactive) continue;
-        const bool active = violation > 0 && dist > 1e-12;
-        emit(Term::kSelfClearance, active ? w.self_clearance * violation : 0.0,
-             active ? Eigen::Matrix<double, 1, 3>(-w.self_clearance * diff.transpose() / dist)
-                    : Eigen::Matrix<double, 1, 3>::Zero(),
-             pair[0], pair[1], false);
+      for (const PairRun& run : pair_runs_) {
+        if (!Sink::kWantsInactive && !cluster_pair_near_[run.cluster_pair]) continue;
+        for (int p = run.begin; p < run.end; ++p) {
+          const auto& pair = P.self_pairs[p];
+          const Vector3d diff = sphere_c_[pair[0]] - sphere_c_[pair[1]];
+          const double dist = diff.norm();
+          const double violation =
+              P.clearance_margin + P.spheres[pair[0]].radius + P.spheres[pair[1]].radius - dist;
+          if (violation <= 0 && !Sink::kWantsInactive) continue;
+          const bool active = violation > 0 && dist > 1e-12;
+          emit(Term::kSelfClearance, active ? w.self_clearance * violation : 0.0,
+               active ? Eigen::Matrix<double, 1, 3>(-w.self_clearance * diff.transpose() / dist)
+                      : Eigen::Matrix<double, 1, 3>::Zero(),
+               pair[0], pair[1], false);
+        }
       }
     }
   }

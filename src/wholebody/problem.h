@@ -252,20 +252,27 @@ class Evaluator {
   std::vector<Eigen::Vector3d> sphere_c_;  // centre, world
   std::vector<Eigen::MatrixXd> sphere_J_;  // 3 × n centre Jacobian, computed on first use
   std::vector<char> sphere_J_ready_;
-  // Broad phase of the arm-against-arm pairs: the spheres of one body (a cluster, consecutive
-  // since they are sorted by body) move rigidly together, so a cluster's centre is the mean of
-  // its spheres' and a bound in its frame holds at every sample. A pair is tested only when its
-  // two clusters' bounds come within the margin (the pairs keep their order: the results are
-  // those of testing every one). 324 pairs since the finger pads (2026-12-23), 64 before.
+  // Broad phase: the spheres of one body (a cluster, consecutive since they are sorted by body)
+  // move rigidly together, so a cluster's centre is the mean of its spheres' and a bound in its
+  // frame holds at every sample. A sphere is tested against an obstacle, and a pair of spheres of
+  // the two arms against each other, only when their clusters' bounds come within the margin;
+  // rows keep their order, so the results are those of testing every one. (324 arm pairs and
+  // 108 spheres since the finger pads, 2026-12-23; 64 and 88 before.)
   struct Cluster {
     int first = 0, count = 0;  // spheres [first, first + count)
     double radius = 0;         // every sphere inside it, about the mean centre
   };
   std::vector<Cluster> clusters_;
-  std::vector<int> cluster_of_;     // per sphere
-  std::vector<int> pair_clusters_;  // per self pair: index into cluster_pairs_
+  std::vector<int> cluster_of_;  // per sphere
+  // Runs of consecutive self pairs on one cluster pair: [begin, end) and that cluster pair.
+  struct PairRun {
+    int begin = 0, end = 0, cluster_pair = 0;
+  };
+  std::vector<PairRun> pair_runs_;
   std::vector<std::array<int, 2>> cluster_pairs_;
   std::vector<char> cluster_pair_near_;     // per cluster pair, at the sample
+  std::vector<int> active_boxes_;           // the obstacles whose samples include the sample
+  std::vector<char> cluster_box_near_;      // per cluster × active obstacle, at the sample
   std::vector<Eigen::Vector3d> cluster_c_;  // per cluster, at the sample
   robot::Jacobian J_frame_;
   Eigen::MatrixXd Jr_;  // workspace rows × n for one residual block

@@ -260,6 +260,8 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
     pair_body_pair.push_back(static_cast<int>(it - body_pairs.begin()));
   }
   std::vector<char> body_pair_near(body_pairs.size());
+  std::vector<std::size_t> active;  // per sample: the obstacles in force
+  std::vector<char> body_box_near(bodies.size() * P.obstacles.size());
   auto deeper = [&](double depth, int k, const std::string& what) {
     if (depth > summary->max_penetration) {
       summary->max_penetration = depth;
@@ -325,13 +327,31 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
       const double depth = a.radius + b.radius - (centres[pair[0]] - centres[pair[1]]).norm();
       if (depth > summary->max_penetration) deeper(depth, k, a.name + " inside " + b.name);
     }
+    // Against the obstacles whose samples include this one; a body whose spheres' bound is
+    // clear of a box has no sphere in it.
+    active.clear();
+    for (std::size_t b = 0; b < P.obstacles.size(); ++b) {
+      if (k >= P.obstacles[b].first_sample && k <= P.obstacles[b].last_sample) active.push_back(b);
+    }
+    if (!arms_near) {
+      for (std::size_t b = 0; b < bodies.size(); ++b)
+        body_mean[b] = X_bodies[b] * body_mean_local[b];
+    }
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      for (std::size_t a = 0; a < active.size(); ++a) {
+        body_box_near[b * P.obstacles.size() + a] =
+            (body_mean[b] - P.obstacles[active[a]].pose.translation()).norm() <=
+            bound[active[a]] + body_radius[b] + 1e-9;
+      }
+    }
     for (std::size_t s = 0; s < P.spheres.size(); ++s) {
       const Sphere& sphere = P.spheres[s];
-      const Vector3d c = X_bodies[body_of[s]] * sphere.center;
-      for (std::size_t b = 0; b < P.obstacles.size(); ++b) {
+      const Vector3d& c = centres[s];
+      for (std::size_t a = 0; a < active.size(); ++a) {
+        if (!body_box_near[body_of[s] * P.obstacles.size() + a]) continue;
+        const std::size_t b = active[a];
         const Box& box = P.obstacles[b];
         if ((box.ignore_groups >> sphere.group) & 1u) continue;
-        if (k < box.first_sample || k > box.last_sample) continue;
         if ((c - box.pose.translation()).norm() > bound[b] + sphere.radius) continue;
         Vector3d gradient;
         const double depth = sphere.radius - BoxSignedDistance(R_box[b], box.pose.translation(),
