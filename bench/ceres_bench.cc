@@ -177,12 +177,18 @@ EqualCost EqualCostTarget(const Seeded& s, wholebody::Evaluator& evaluator,
   return e;
 }
 
+// The seeded problem with both solvers and the equal-cost target.
+struct EqualCostCase {
+  Seeded s;
+  wholebody::Evaluator evaluator{s.ip.problem};
+  Eigen::VectorXd x0 = evaluator.Pack(s.ip.problem.z_init);
+  wholebody::BandedSolver solver{s.ip.problem};
+  EqualCost e = EqualCostTarget(s, evaluator, solver, x0);
+};
+
 void BM_BandedToCeresCost(benchmark::State& state) {
-  const Seeded s;
-  wholebody::Evaluator evaluator(s.ip.problem);
-  const Eigen::VectorXd x0 = evaluator.Pack(s.ip.problem.z_init);
-  wholebody::BandedSolver solver(s.ip.problem);
-  const EqualCost e = EqualCostTarget(s, evaluator, solver, x0);
+  EqualCostCase c;
+  auto& [s, evaluator, x0, solver, e] = c;
   wholebody::SolverOptions options = CompareOptions();
   wholebody::SolverReport report;
   for (int iterations = 1; iterations <= CompareOptions().max_iterations; ++iterations) {
@@ -204,11 +210,8 @@ void BM_BandedToCeresCost(benchmark::State& state) {
 BENCHMARK(BM_BandedToCeresCost)->Unit(benchmark::kMillisecond);
 
 void BM_CeresToBandedCost(benchmark::State& state) {
-  const Seeded s;
-  wholebody::Evaluator evaluator(s.ip.problem);
-  const Eigen::VectorXd x0 = evaluator.Pack(s.ip.problem.z_init);
-  wholebody::BandedSolver solver(s.ip.problem);
-  const EqualCost e = EqualCostTarget(s, evaluator, solver, x0);
+  EqualCostCase c;
+  auto& [s, evaluator, x0, solver, e] = c;
   ceres::Solver::Summary summary;
   for (auto _ : state) {
     state.PauseTiming();
