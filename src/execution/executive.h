@@ -69,8 +69,8 @@ struct ExecutiveOptions {
   std::function<void(const robot::RobotState&)> on_tick;
   double state_log_period = 0.1;  ///< [s] between "state" records (base pose, TCP positions)
   /// Called with every plan the executive sends (initial and promoted replacements), with the
-  /// targets and scene estimate it was solved against and the configuration it starts from
-  /// (e.g. to write them for `saki plan` and the plots).
+  /// targets and scene estimate it was solved against (e.g. to write them for `saki plan` and
+  /// the plots; the plan's first sample is where it starts).
   std::function<void(const SentPlan&)> on_plan;
   EstimatorOptions estimator = DefaultEstimator();
   static EstimatorOptions DefaultEstimator() {
