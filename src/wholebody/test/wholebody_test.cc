@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -31,9 +32,12 @@ struct Task {
   grounding::Targets targets;
 };
 
-Task Compile(const std::string& name) {
+// The bundled scene `name` with its goal, skills and object models; `edit` may move its entities
+// before the targets are compiled.
+Task Compile(const std::string& name, const std::function<void(scene::Scene&)>& edit = {}) {
   Task task;
   task.scene = scene::LoadScene(core::AssetPath("scenes/" + name + ".scene.json"));
+  if (edit) edit(task.scene);
   const assembly::Sequence seq = assembly::Assemble(
       task.scene, assembly::LoadGoal(core::AssetPath("goals/" + name + ".goal.json")),
       assembly::LoadSkillDirectory(core::AssetPath("skills")));
@@ -376,6 +380,40 @@ TEST(SolveTest, UnreachableTargetsNameTheSample) {
   EXPECT_GE(k, p.problem.first_transport + j - 2);
   EXPECT_LE(k, p.problem.first_transport + j + 2);
   EXPECT_GT(p.summary.max_position_error, 0.5);
+}
+
+// The local tape placement bundled before 2026-12-23 — the basket 0.5 m deep on the table, the
+// table 0.3 m from the origin — is at the edge of the tape skill's reach (docs/perception.md):
+// whatever the solve makes of it, its summary says so. Either the plan meets its targets clear of
+// the scene, or its status names the failing sample and what is wrong there.
+TEST(SolveTest, ADeepBasketIsPlannedOrReportedWithItsSample) {
+  const robot::Model& model = testing::BundledRobot();
+  const Task task = Compile("tape_local", [](scene::Scene& scene) {
+    const std::map<std::string, Vector3d> deep = {{"table_1", Vector3d(0.9, 0.0, 0.375)},
+                                                  {"tape_1", Vector3d(0.6, 0.2, 0.775)},
+                                                  {"basket_1", Vector3d(0.8, -0.15, 0.81)}};
+    std::vector<scene::Entity> entities = scene.entities();
+    for (scene::Entity& e : entities) {
+      e.estimate.pose = core::SE3(e.estimate.pose.rotation(), deep.at(e.id));
+    }
+    scene = scene::Scene(std::move(entities));
+  });
+  const InvocationPlan p = Solve(model, task.targets.invocations.front(), task.scene,
+                                 model.HomeConfiguration(core::SE2(-0.4, 0, 0)));
+  Print(p);
+  const SolveOptions defaults;
+  if (p.summary.status == Status::kOk) {
+    EXPECT_LE(p.summary.max_position_error, defaults.position_tolerance);
+    EXPECT_LE(p.summary.max_angle_error, defaults.angle_tolerance);
+    EXPECT_LE(p.summary.max_penetration, defaults.penetration_tolerance);
+  } else {
+    EXPECT_THAT(p.summary.message, ::testing::HasSubstr("sample "));
+    // What it names is beyond a tolerance (the start excursion is a replan's only).
+    EXPECT_TRUE(p.summary.max_position_error > defaults.position_tolerance ||
+                p.summary.max_penetration > defaults.penetration_tolerance ||
+                p.summary.max_angle_error > defaults.angle_tolerance)
+        << p.summary.message;
+  }
 }
 
 // A transport whose nominal pace asks the base for more than its speed is solved at a slower
