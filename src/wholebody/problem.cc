@@ -131,6 +131,24 @@ double BoxSignedDistance(const Matrix3d& R, const Vector3d& center, const Vector
   return -depth[axis];
 }
 
+std::vector<SphereCluster> SphereClusters(const std::vector<Sphere>& spheres) {
+  std::vector<SphereCluster> out;
+  for (std::size_t s = 0; s < spheres.size(); ++s) {
+    if (s == 0 || spheres[s].body != spheres[s - 1].body) {
+      out.push_back({static_cast<int>(s), 0, Vector3d::Zero(), 0.0});
+    }
+    ++out.back().count;
+    out.back().mean += spheres[s].center;
+  }
+  for (SphereCluster& c : out) {
+    c.mean /= c.count;
+    for (int s = c.first; s < c.first + c.count; ++s) {
+      c.radius = std::max(c.radius, (spheres[s].center - c.mean).norm() + spheres[s].radius);
+    }
+  }
+  return out;
+}
+
 double BoxSignedDistance(const Box& box, const Vector3d& p, Vector3d* gradient) {
   return BoxSignedDistance(box.pose.rotation().matrix(), box.pose.translation(), box.half_size, p,
                            gradient);
@@ -264,23 +282,11 @@ Evaluator::Evaluator(const Problem& problem, const Evaluator* parent) : problem_
     rigid_c_B_ = std::move(table);
   }
   // Clusters (runs of spheres on one body) and the self pairs' cluster pairs.
+  clusters_ = SphereClusters(problem_.spheres);
   cluster_of_.assign(S, -1);
-  for (std::size_t s = 0; s < S; ++s) {
-    if (s > 0 && problem_.spheres[s - 1].body == problem_.spheres[s].body) {
-      cluster_of_[s] = cluster_of_[s - 1];
-      ++clusters_.back().count;
-    } else {
-      cluster_of_[s] = static_cast<int>(clusters_.size());
-      clusters_.push_back({static_cast<int>(s), 1, 0.0});
-    }
-  }
-  for (Cluster& c : clusters_) {
-    Vector3d mean = Vector3d::Zero();
-    for (int s = c.first; s < c.first + c.count; ++s) mean += problem_.spheres[s].center;
-    mean /= c.count;
-    for (int s = c.first; s < c.first + c.count; ++s) {
-      c.radius = std::max(c.radius,
-                          (problem_.spheres[s].center - mean).norm() + problem_.spheres[s].radius);
+  for (std::size_t c = 0; c < clusters_.size(); ++c) {
+    for (int s = clusters_[c].first; s < clusters_[c].first + clusters_[c].count; ++s) {
+      cluster_of_[s] = static_cast<int>(c);
     }
   }
   for (std::size_t p = 0; p < problem_.self_pairs.size(); ++p) {

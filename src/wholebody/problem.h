@@ -71,6 +71,16 @@ struct Sphere {
   std::string name;
 };
 
+/// A run of consecutive spheres on one body (Problem::spheres is sorted by body): they move
+/// rigidly together, so every one lies within `radius` of `mean` at any configuration — a
+/// bound for broad phases.
+struct SphereCluster {
+  int first = 0, count = 0;                        ///< spheres [first, first + count)
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();  ///< of their centres, in the body frame
+  double radius = 0;                               ///< [m] the farthest sphere surface from `mean`
+};
+std::vector<SphereCluster> SphereClusters(const std::vector<Sphere>& spheres);
+
 /// An oriented box: a scene entity (world frame) or part of the robot's own body (base frame).
 struct Box {
   core::SE3 pose;                                       ///< box centre and axes
@@ -258,11 +268,7 @@ class Evaluator {
   // the two arms against each other, only when their clusters' bounds come within the margin;
   // rows keep their order, so the results are those of testing every one. (324 arm pairs and
   // 108 spheres since the finger pads, 2026-12-23; 64 and 88 before.)
-  struct Cluster {
-    int first = 0, count = 0;  // spheres [first, first + count)
-    double radius = 0;         // every sphere inside it, about the mean centre
-  };
-  std::vector<Cluster> clusters_;
+  std::vector<SphereCluster> clusters_;
   std::vector<int> cluster_of_;  // per sphere
   // Runs of consecutive self pairs on one cluster pair: [begin, end) and that cluster pair.
   struct PairRun {

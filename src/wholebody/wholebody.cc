@@ -236,21 +236,10 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
     body_bound.push_back(box.half_size.norm());
   }
   std::vector<Vector3d> centres(P.spheres.size());
-  // The arm-against-arm pairs by body pair: a body's spheres lie within `body_radius` of their
-  // mean, so a body pair farther apart than both radii holds no touching pair.
-  std::vector<Vector3d> body_mean_local(bodies.size(), Vector3d::Zero()), body_mean(bodies.size());
-  std::vector<int> body_count(bodies.size(), 0);
-  std::vector<double> body_radius(bodies.size(), 0.0);
-  for (std::size_t s = 0; s < P.spheres.size(); ++s) {
-    body_mean_local[body_of[s]] += P.spheres[s].center;
-    ++body_count[body_of[s]];
-  }
-  for (std::size_t b = 0; b < bodies.size(); ++b) body_mean_local[b] /= body_count[b];
-  for (std::size_t s = 0; s < P.spheres.size(); ++s) {
-    const int b = body_of[s];
-    body_radius[b] = std::max(
-        body_radius[b], (P.spheres[s].center - body_mean_local[b]).norm() + P.spheres[s].radius);
-  }
+  // Broad phases by body (the clusters are the runs of `bodies`): a body pair farther apart
+  // than both bounds holds no touching pair of spheres, a body clear of a box no sphere in it.
+  const std::vector<SphereCluster> clusters = SphereClusters(P.spheres);
+  std::vector<Vector3d> body_mean(bodies.size());
   std::vector<std::array<int, 2>> body_pairs;  // distinct, in pair order
   std::vector<int> pair_body_pair;
   for (const auto& pair : P.self_pairs) {
@@ -310,13 +299,12 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
         }
       }
     }
+    for (std::size_t b = 0; b < bodies.size(); ++b) body_mean[b] = X_bodies[b] * clusters[b].mean;
     if (arms_near) {
-      for (std::size_t b = 0; b < bodies.size(); ++b)
-        body_mean[b] = X_bodies[b] * body_mean_local[b];
       for (std::size_t q = 0; q < body_pairs.size(); ++q) {
         const int a = body_pairs[q][0], b = body_pairs[q][1];
         body_pair_near[q] =
-            (body_mean[a] - body_mean[b]).norm() < body_radius[a] + body_radius[b] + 1e-9;
+            (body_mean[a] - body_mean[b]).norm() < clusters[a].radius + clusters[b].radius + 1e-9;
       }
     }
     for (std::size_t p = 0; p < P.self_pairs.size(); ++p) {
@@ -333,15 +321,11 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
     for (std::size_t b = 0; b < P.obstacles.size(); ++b) {
       if (k >= P.obstacles[b].first_sample && k <= P.obstacles[b].last_sample) active.push_back(b);
     }
-    if (!arms_near) {
-      for (std::size_t b = 0; b < bodies.size(); ++b)
-        body_mean[b] = X_bodies[b] * body_mean_local[b];
-    }
     for (std::size_t b = 0; b < bodies.size(); ++b) {
       for (std::size_t a = 0; a < active.size(); ++a) {
         body_box_near[b * P.obstacles.size() + a] =
             (body_mean[b] - P.obstacles[active[a]].pose.translation()).norm() <=
-            bound[active[a]] + body_radius[b] + 1e-9;
+            bound[active[a]] + clusters[b].radius + 1e-9;
       }
     }
     for (std::size_t s = 0; s < P.spheres.size(); ++s) {
