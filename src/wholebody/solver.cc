@@ -695,6 +695,22 @@ SolverReport BandedSolver::Solve(VectorXd* x_inout, const SolverOptions& options
           report.reason = "predicted cost decrease below tolerance";
           break;
         }
+        // The cost along the rejected step, fitted by a parabola through f(0), f'(0) = g·step
+        // and f(1), falls by at most slope²/(4·curvature) at its minimiser. When even that is
+        // below the tolerance after a second rejection in a row, the step runs into a term the
+        // model does not see (a clearance hinge beyond the point): more damping shrinks the
+        // step toward the gradient, and an accepted one would end the solve anyway.
+        if (rejected_before && options.stop_on_fitted_decrease) {
+          const double slope = g_.dot(step_);
+          const double curvature = (new_cost - cost) - slope;
+          if (slope < 0 && curvature > 0 &&
+              slope * slope / (4 * curvature) <
+                  options.function_tolerance * std::max(cost, 1e-300)) {
+            report.converged = true;
+            report.reason = "fitted cost decrease along the rejected step below tolerance";
+            break;
+          }
+        }
         lambda *= nu;
         nu *= 2;
         rejected_before = true;

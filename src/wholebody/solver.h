@@ -53,6 +53,10 @@ struct SolverOptions {
   double step_tolerance = 1e-8;       ///< stop when the step's max norm is below this
   double initial_lambda = 1e-4;       ///< Levenberg–Marquardt damping (relative to diag(JᵀJ))
   bool log = false;                   ///< one line per iteration on stderr
+  /// After a second rejected trial in a row, stop when the cost along that trial step, fitted by
+  /// a parabola (its value and slope at the start, its value at the trial), falls by less than
+  /// function_tolerance at the fit's minimiser (docs/wholebody.md, "the tail of a solve").
+  bool stop_on_fitted_decrease = true;
   /// Split each evaluation over two threads (Evaluator::SplitEvaluations) when the solve may take
   /// more than two iterations. The numbers do not depend on the threads the machine has; they
   /// differ from an unsplit solve's by rounding.

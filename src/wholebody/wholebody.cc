@@ -147,6 +147,9 @@ void SeedSequentially(Problem* problem, const SolverOptions& options) {
   SolverOptions sub_options = options;
   sub_options.max_iterations = 20;
   sub_options.log = false;
+  // A sample's solve is tiny (one free sample): the trials this saves cost microseconds, and
+  // ending a sample a little short moves where every later one starts.
+  sub_options.stop_on_fitted_decrease = false;
   VectorXd x;
   std::vector<VectorXd> z3;
   std::size_t next_goal = 0;

@@ -86,6 +86,36 @@ TEST(SolveTest, BundledTransportsAreSolved) {
   }
 }
 
+// Ending a solve when the parabola fitted along a second rejected step promises less than the
+// function tolerance (SolverOptions::stop_on_fitted_decrease) saves that search's trials; on the
+// bundled tasks' first invocations it ends where the search would have, or at most 1 % higher.
+TEST(SolveTest, TheFittedDecreaseStopSavesTrialsNotTheAnswer) {
+  const robot::Model& model = testing::BundledRobot();
+  int triggered = 0;
+  for (const char* name : {"l1", "s4", "s5", "tape_local"}) {
+    const Task task = Compile(name);
+    SolveOptions options;
+    options.yaw_offsets = {0.0};
+    const grounding::InvocationTargets& t = task.targets.invocations.front();
+    const InvocationPlan with = Solve(model, t, task.scene, model.HomeConfiguration(), options);
+    options.solver.stop_on_fitted_decrease = false;
+    const InvocationPlan without = Solve(model, t, task.scene, model.HomeConfiguration(), options);
+    std::printf("  %-10s cost %.6f / %.6f, %d / %d factorizations, %d / %d evaluations (%s)\n",
+                name, with.summary.total_cost, without.summary.total_cost,
+                with.summary.factorizations, without.summary.factorizations,
+                with.summary.cost_evaluations + with.summary.jacobian_evaluations,
+                without.summary.cost_evaluations + without.summary.jacobian_evaluations,
+                with.summary.solver_reason.c_str());
+    EXPECT_LE(with.summary.total_cost, 1.01 * without.summary.total_cost) << name;
+    EXPECT_EQ(with.summary.status, without.summary.status) << name;
+    if (with.summary.solver_reason.starts_with("fitted")) {
+      ++triggered;
+      EXPECT_LT(with.summary.factorizations, without.summary.factorizations) << name;
+    }
+  }
+  EXPECT_GT(triggered, 0);  // the rule is exercised
+}
+
 // 200 seeded reachable target sets, each solved from the default posture: < 1 mm and < 1° at
 // every sample, bounds never violated.
 TEST(SolveTest, ReachableTargetSetsAreMetFromTheDefaultPosture) {
