@@ -47,6 +47,9 @@ void AddRecordDemo(CLI::App& app) {
                   "Fraction of frames without a mask file")
       ->capture_default_str();
   cmd->add_flag("--still-camera", o->still, "Keep the camera still (default: it sways a few cm)");
+  cmd->add_flag("--true-disparity", o->record.true_disparity,
+                "Also write disparity/ (the left camera's exact disparity, from the renderer's "
+                "depth): recovery imports it instead of running stereo");
   cmd->callback([o] {
     o->record.moving_camera = !o->still;
     const sim::RecordSummary s = sim::RecordDemo(o->task, o->seed, o->out, o->record);

@@ -16,6 +16,7 @@
 #include "core/error.h"
 #include "core/format.h"
 #include "perception/demonstration.h"
+#include "perception/stereo.h"
 #include "perception/track.h"
 #include "sim/image.h"
 #include "sim/mjcf.h"
@@ -510,6 +511,8 @@ RecordSummary RecordDemo(const std::string& task, std::uint64_t seed, const fs::
   };
 
   for (const char* sub : {"frames", "hand_masks"}) fs::create_directories(dir / sub);
+  if (o.true_disparity) fs::create_directories(dir / "disparity");
+  const perception::StereoCalibration calibration = TrueCalibration(o);
   for (const auto& [id, body] : masked) fs::create_directories(dir / "masks" / id);
   Renderer renderer(m, o.width, o.height);
   RecordSummary summary;
@@ -527,6 +530,7 @@ RecordSummary RecordDemo(const std::string& task, std::uint64_t seed, const fs::
   std::uniform_real_distribution<> unit(0, 1);
   RgbImage left, right;
   SegmentationImage seg;
+  DepthImage depth;
   for (int k = 0; k / o.rate <= motion.end + 1e-9; ++k) {
     const double t = k / o.rate;
     const core::SE3 X_WO = motion.pose(t);
@@ -535,13 +539,25 @@ RecordSummary RecordDemo(const std::string& task, std::uint64_t seed, const fs::
     SetMocap(m, d, hand_body, hand_pose(t));
     SetMocap(m, d, rig_body, X_W_gl);
     mj_forward(m, d);
-    renderer.Render(d, left_cam, &left, nullptr, &seg);
+    renderer.Render(d, left_cam, &left, o.true_disparity ? &depth : nullptr, &seg);
     renderer.Render(d, right_cam, &right, nullptr, nullptr);
     AddNoise(&left, o.pixel_noise, rng);
     AddNoise(&right, o.pixel_noise, rng);
     const std::string stem = perception::FrameStem(k);
     WritePng(dir / "frames" / (stem + "_left.png"), left);
     WritePng(dir / "frames" / (stem + "_right.png"), right);
+    if (o.true_disparity) {
+      perception::DisparityMap disparity(o.width, o.height);  // +inf: nothing hit
+      for (int v = 0; v < o.height; ++v) {
+        for (int u = 0; u < o.width; ++u) {
+          const float z = depth.at(u, v);
+          if (z > 0) {
+            disparity.at(u, v) = static_cast<float>(calibration.fx * calibration.baseline / z);
+          }
+        }
+      }
+      perception::WritePfm(dir / "disparity" / (stem + ".pfm"), disparity);
+    }
     Mask hand(o.width, o.height, 1);
     for (std::size_t i = 0; i < seg.data.size(); ++i)
       hand.data[i] = seg.data[i] == hand_body ? 255 : 0;

@@ -20,6 +20,10 @@ struct RecordOptions {
   bool moving_camera = true;      ///< the camera sways a few cm (a handheld or head camera)
   double pixel_noise = 2.0;       ///< σ of the image noise, in 8-bit levels
   double mask_drop_rate = 0.03;   ///< fraction of frames whose mask file is missing
+  /// Also write disparity/NNNNNN.pfm: the left camera's exact disparity from the renderer's depth
+  /// (f·baseline/z; +inf where nothing was hit). Recovery then imports it instead of running
+  /// stereo: what is left of its error is the recovery's own, not the stereo's.
+  bool true_disparity = false;
 };
 
 struct RecordSummary {
@@ -34,7 +38,8 @@ struct RecordSummary {
 ///   calibration.json, camera_poses.jsonl, frames/NNNNNN_{left,right}.png,
 ///   masks/<id>/NNNNNN.png for the object and each entity (mask noise: per frame the boundary
 ///   shrinks or grows by 1–2 px at random, and a fraction of frames has no mask file),
-///   hand_masks/NNNNNN.png (exact), scene.xml (the MuJoCo scene, loadable on its own), and
+///   hand_masks/NNNNNN.png (exact), disparity/NNNNNN.pfm (with RecordOptions::true_disparity),
+///   scene.xml (the MuJoCo scene, loadable on its own), and
 ///   ground_truth.track.json — the true object motion at the frame times (never read by
 ///   recovery). Same task, seed and options, same files. Throws saki::Error for an unknown task
 ///   or invalid options.

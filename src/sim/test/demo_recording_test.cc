@@ -13,6 +13,7 @@
 #include "perception/calibration.h"
 #include "perception/demonstration.h"
 #include "perception/recover.h"
+#include "perception/stereo.h"
 #include "perception/track.h"
 #include "sim/image.h"
 #include "skill/demo_track.h"
@@ -90,6 +91,50 @@ TEST(DemoRecordingTest, FolderIsCompleteAndTheCalibrationProjectsTheObject) {
     EXPECT_THAT(e.what(), HasSubstr("is not a recording of record-demo; refusing"));
   }
   EXPECT_TRUE(fs::exists(other / "notes.txt"));
+}
+
+// With true_disparity the folder holds the left camera's exact disparity (from the renderer's
+// depth): where the true can centre projects, the surface seen lies in front of the centre by at
+// most the can's radius, and recovery imports it instead of running stereo.
+TEST(DemoRecordingTest, TrueDisparityIsTheRenderedDepth) {
+  const fs::path dir = TestDir("true_disparity");
+  RecordOptions o;
+  o.width = 320;
+  o.height = 240;
+  o.rate = 5;
+  o.true_disparity = true;
+  RecordDemo("can_disposal", 2, dir, o);
+  const perception::Demonstration demo = perception::OpenDemonstration(dir);
+  ASSERT_TRUE(demo.has_disparity);
+  const perception::ObjectTrack truth = perception::LoadTrack(dir / "ground_truth.track.json");
+  const perception::StereoCalibration& cal = demo.calibration;
+  int checked = 0;
+  for (std::size_t k = 0; k < demo.frames.size(); ++k) {
+    const perception::DisparityMap d = perception::ReadPfm(demo.Disparity(demo.frames[k]));
+    ASSERT_EQ(d.width, o.width);
+    ASSERT_EQ(d.height, o.height);
+    const Eigen::Vector3d q = demo.poses[k].X_WC.Inverse() * truth.frames[k].position;
+    const int u = static_cast<int>(std::lround(cal.fx * q.x() / q.z() + cal.cx));
+    const int v = static_cast<int>(std::lround(cal.fy * q.y() / q.z() + cal.cy));
+    if (u < 0 || v < 0 || u >= d.width || v >= d.height) continue;
+    const fs::path mask_file = demo.Mask("can_0", demo.frames[k]);
+    if (!fs::exists(mask_file)) continue;
+    const PngContents mask = ReadPng(mask_file);
+    const bool seen = mask.grey16.width > 0 ? mask.grey16.at(u, v) != 0 : mask.rgb.at(u, v) != 0;
+    if (!seen) continue;  // hidden there (the hand, the bin)
+    ASSERT_TRUE(perception::DisparityMap::Valid(d.at(u, v))) << "frame " << k;
+    const double z = cal.fx * cal.baseline / d.at(u, v);
+    EXPECT_LE(z, q.z() + 1e-3) << "frame " << k;
+    EXPECT_GE(z, q.z() - 0.033 - 0.01) << "frame " << k;
+    ++checked;
+  }
+  EXPECT_GT(checked, 3);
+  perception::RecoverOptions options;
+  options.object_id = "can_0";
+  options.shape.size = Eigen::Vector3d(0.033, 0.122, 0);
+  const perception::Recovery r = perception::Recover(demo, options);
+  EXPECT_GT(r.depth_seconds, 0);
+  EXPECT_LT(perception::CompareTracks(r.track, truth).position_rmse, 0.01);
 }
 
 perception::ObjectShape Shape(const std::string& cls) {
