@@ -22,7 +22,7 @@ struct BuildOptions {
   /// in, and where the grasp leaves the spin about the approach axis free (a rim grasp of a
   /// symmetric object) the straight final approach is pulled to the grasp's spin (the fingers
   /// arrive turned as they will close instead of turning beside the object). guide_weight [1/m]
-  /// 0 turns both off.
+  /// 0 turns both off; guide_samples 0 only the line guides.
   int guide_samples = 3;
   double guide_weight = 10;
   double approach_speed = 0.4;        ///< [m/s] nominal, for timing the free approach

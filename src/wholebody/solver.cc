@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "core/error.h"
 #include "wholebody/worker.h"
 
 namespace saki::wholebody {
@@ -578,6 +579,9 @@ bool BandedSolver::ComputeStep(const VectorXd& x, double lambda, int* factorizat
 
 SolverReport BandedSolver::Solve(VectorXd* x_inout, const SolverOptions& options) {
   const auto started = std::chrono::steady_clock::now();
+  SAKI_THROW_UNLESS(options.presumed_rejections >= 0 && options.presumed_rejections <= 30,
+                    "BandedSolver::Solve: SolverOptions::presumed_rejections " +
+                        std::to_string(options.presumed_rejections) + " outside [0, 30]");
   VectorXd& x = *x_inout;
   const int N = K_ * n_;
   for (int j = fixed_ * n_; j < N; ++j) x[j] = std::clamp(x[j], lower_[j], upper_[j]);
@@ -603,6 +607,10 @@ SolverReport BandedSolver::Solve(VectorXd* x_inout, const SolverOptions& options
     std::fprintf(stderr, "\n");
   }
   double lambda = options.initial_lambda, nu = 2.0;
+  for (int i = 0; i < options.presumed_rejections; ++i) {  // as a rejected trial leaves them
+    lambda *= nu;
+    nu *= 2;
+  }
   int it = 0;
   for (; it < options.max_iterations; ++it) {
     // Active set and projected gradient.

@@ -52,7 +52,11 @@ struct SolverOptions {
   double gradient_tolerance = 1e-10;  ///< stop when the projected gradient's max norm is below
   double step_tolerance = 1e-8;       ///< stop when the step's max norm is below this
   double initial_lambda = 1e-4;       ///< Levenberg–Marquardt damping (relative to diag(JᵀJ))
-  bool log = false;                   ///< one line per iteration on stderr
+  /// Start with the damping (and its growth factor) that this many rejected first trials would
+  /// leave, without making them (SolveOptions::path_presumed_rejections: a cold path solve's
+  /// first trials are nearly always rejected).
+  int presumed_rejections = 0;
+  bool log = false;  ///< one line per iteration on stderr
   /// After a second rejected trial in a row, stop when the cost along that trial step, fitted by
   /// a parabola (its value and slope at the start, its value at the trial), falls by less than
   /// function_tolerance at the fit's minimiser (docs/wholebody.md, "the tail of a solve").

@@ -38,11 +38,13 @@ const char* StatusName(Status status) {
 
 namespace {
 
-// Whether a build guides the free approach onto the approach line (BuildOptions::guide_weight).
-bool Guided(const BuildOptions& build) { return build.guide_weight > 0; }
+// Whether a build guides the free approach onto the approach line (BuildOptions::guide_weight,
+// guide_samples). The unguided fallback drops those line guides only: a rim grasp's spin guides
+// over the straight final approach stay, so that its fingers still arrive turned as they will
+// close (without them L1's tape planned with the fingers turning 1.9 rad beside the ring).
+bool Guided(const BuildOptions& build) { return build.guide_weight > 0 && build.guide_samples > 0; }
 BuildOptions Unguided(BuildOptions build) {
   build.guide_samples = 0;
-  build.guide_weight = 0;
   return build;
 }
 
@@ -451,6 +453,8 @@ InvocationPlan Solve(const robot::Model& model, const grounding::InvocationTarge
   bool best_timed = false;  // best.plan already holds its timed plan (retimed while measured)
   int tried = 0;
   double t_build = 0, t_seed = 0, t_solve = 0, t_measure = 0;
+  SolverOptions path_solver = options.solver;
+  path_solver.presumed_rejections = options.path_presumed_rejections;
   auto try_offsets = [&](const std::vector<double>& offsets, const BuildOptions& build) {
     for (const double offset : offsets) {
       InvocationPlan candidate;
@@ -464,7 +468,7 @@ InvocationPlan Solve(const robot::Model& model, const grounding::InvocationTarge
       t_seed += Seconds(t0);
       t0 = std::chrono::steady_clock::now();
       SolverReport report;
-      candidate.z = SolveProblem(candidate.problem, options.solver, &report);
+      candidate.z = SolveProblem(candidate.problem, path_solver, &report);
       t_solve += Seconds(t0);
       // While the errors are measured, an idle worker thread times the candidate's path in case
       // it is the one kept (the same plan as timing it afterwards; nothing is done on a busy or

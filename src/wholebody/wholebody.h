@@ -54,7 +54,8 @@ struct Summary {
   double start_excursion = 0;
   int candidates_tried = 0;
   /// The kept candidate guides its free approach onto the approach line (BuildOptions::
-  /// guide_samples); false: the unguided fallback, tried when no guided candidate was feasible.
+  /// guide_samples); false: the unguided fallback, tried when no guided candidate was feasible
+  /// (without the line guides; a rim grasp's spin guides over the straight final approach stay).
   bool guided = false;
   double base_yaw = 0;  ///< the initial heading of the kept candidate
   /// Robot seconds per demonstration second over the kept candidate's transport
@@ -97,6 +98,11 @@ struct SolveOptions {
   /// [s] the plan comes to rest at each gripper command after its start and waits this long
   /// for the fingers before it moves on.
   double gripper_dwell = 0.5;
+  /// The path solves (not the seed's, nor a replan's) start with the damping that this many
+  /// rejected first trials would leave (SolverOptions::presumed_rejections): from the seed, whose
+  /// path runs through the scene, the first two trials of 67 of the 82 path solves of the bundled
+  /// tasks were rejected (measured 2026-12-23; docs/wholebody.md).
+  int path_presumed_rejections = 2;
   /// Seed the path sample by sample (each sample's goals, posture, clearance and smoothness
   /// against the two before it) before the whole-path solve.
   bool sequential_seed = true;
@@ -142,7 +148,7 @@ struct InvocationPlan {
 
 /// Solves one invocation's targets from the measured start configuration `z_start` (the plan's
 /// first sample, kept exactly): tries the base approach candidates (headings; then, when none is
-/// feasible, the same without approach guides), keeps the best feasible, and
+/// feasible, the same without the approach line guides), keeps the best feasible, and
 /// retimes the path under the model's velocity and acceleration limits from rest. Throws
 /// saki::Error on malformed input; an unreachable target is a status, not an exception.
 InvocationPlan Solve(const robot::Model& model, const grounding::InvocationTargets& targets,

@@ -116,6 +116,47 @@ TEST(SolveTest, TheFittedDecreaseStopSavesTrialsNotTheAnswer) {
   EXPECT_GT(triggered, 0);  // the rule is exercised
 }
 
+// Starting a path solve with the damping that two rejected trials would leave
+// (SolveOptions::path_presumed_rejections) skips trials the seed's path nearly always has
+// rejected: on the bundled tasks' first invocations the plans are the same (S4 and S5 bit for
+// bit) or end as low (the local tape's lower: another first step), with fewer factorizations in
+// all; a negative count is refused.
+TEST(SolveTest, PresumedRejectionsSkipTrialsNotTheAnswer) {
+  const robot::Model& model = testing::BundledRobot();
+  int factorizations_with = 0, factorizations_without = 0;
+  for (const char* name : {"l1", "s4", "s5", "tape_local"}) {
+    const Task task = Compile(name);
+    SolveOptions options;
+    options.yaw_offsets = {0.0};
+    const grounding::InvocationTargets& t = task.targets.invocations.front();
+    const InvocationPlan with = Solve(model, t, task.scene, model.HomeConfiguration(), options);
+    options.path_presumed_rejections = 0;
+    const InvocationPlan without = Solve(model, t, task.scene, model.HomeConfiguration(), options);
+    std::printf("  %-10s cost %.6f / %.6f, %d / %d factorizations, %d / %d evaluations\n", name,
+                with.summary.total_cost, without.summary.total_cost, with.summary.factorizations,
+                without.summary.factorizations,
+                with.summary.cost_evaluations + with.summary.jacobian_evaluations,
+                without.summary.cost_evaluations + without.summary.jacobian_evaluations);
+    EXPECT_EQ(with.summary.status, without.summary.status) << name;
+    EXPECT_LE(with.summary.total_cost, 1.01 * without.summary.total_cost) << name;
+    factorizations_with += with.summary.factorizations;
+    factorizations_without += without.summary.factorizations;
+    if (std::string(name) == "s4" || std::string(name) == "s5") {
+      EXPECT_EQ(with.z, without.z) << name;
+      EXPECT_LT(with.summary.factorizations, without.summary.factorizations) << name;
+    }
+  }
+  EXPECT_LT(factorizations_with, factorizations_without);
+  const Task s4 = Compile("s4");
+  SolveOptions bad;
+  bad.path_presumed_rejections = -1;
+  EXPECT_THAT(
+      [&] {
+        Solve(model, s4.targets.invocations.front(), s4.scene, model.HomeConfiguration(), bad);
+      },
+      ::testing::ThrowsMessage<Error>(::testing::HasSubstr("presumed_rejections -1")));
+}
+
 // 200 seeded reachable target sets, each solved from the default posture: < 1 mm and < 1° at
 // every sample, bounds never violated.
 TEST(SolveTest, ReachableTargetSetsAreMetFromTheDefaultPosture) {
