@@ -81,6 +81,9 @@ perception::ObjectShape ShapeOfClass(const std::string& cls, const std::string& 
   } else if (model.shape == skill::ShapeKind::kBox) {
     shape.kind = perception::ObjectShape::Kind::kBox;
     shape.size = model.size.head<3>();
+    if (!model.contacts.empty()) {
+      shape.contact_normal = model.contacts.front().X_OC.rotation().matrix().col(2);
+    }
   } else {
     throw Error(file.string() +
                 ": recovery fits cylinders and boxes; this model's shape is "

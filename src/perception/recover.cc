@@ -704,7 +704,10 @@ std::vector<int> ConsistentPath(const ObjectShape& shape,
       for (std::size_t q = m; q-- > 0;) {
         const std::size_t j = with[q];
         const double dt = t[k] - t[j];
-        if (dt > kPathLookBack) break;
+        // Across a longer gap only from the frame just before it: nothing seen in between
+        // argues against the chain (the hand hid the object for a while), and without it the
+        // frames on either side of the gap could not both be kept.
+        if (dt > kPathLookBack && q + 1 < m) break;
         for (std::size_t b = 0; b < candidates[j].size(); ++b) {
           const Pose& A = candidates[j][b].pose;
           const Pose& B = candidates[k][c].pose;
@@ -879,12 +882,27 @@ struct View {
   cv::Mat disparity;              // over `roi`
   cv::Rect roi;
   core::SE3 X_CW;
+  // Over `roi`: the object's and the hand's masks grown by kMaskError (ComputeNearMasks).
+  cv::Mat near_masks;
 };
+
+// [px] How far a tracker's mask boundary may lie from the true silhouette (record-demo's: shrunk
+// by 1 px or grown by 1-2 px), plus half a pixel for rounding a projected sample.
+constexpr int kMaskError = 2;
+
+void ComputeNearMasks(View* view) {
+  cv::Mat m = (*view->mask)(view->roi).clone();
+  if (!view->hand->empty()) m |= (*view->hand)(view->roi);
+  cv::dilate(m, view->near_masks, Disc(kMaskError));
+}
 
 // The fraction of the fitted primitive's silhouette (its surface samples projected into the
 // image, within the region with depth) where the camera sees something more than 3 cm BEHIND
-// the hypothesised surface, outside the object's and the hand's masks: the shape cannot be
-// there, or the background would be hidden. (Nearer things are occluders: fine.)
+// the hypothesised surface, farther than kMaskError from the object's and the hand's masks: the
+// shape cannot be there, or the background would be hidden. (Nearer things are occluders: fine.)
+// The margin matters with accurate depth: block matching smears the object's disparity a pixel
+// or two over the background beside it, exact disparity does not, and a mask shrunk by a pixel
+// then put a lying eraser's fits at 10-13 % (record-demo --true-disparity, wiping seed 3).
 double SilhouetteContradiction(const std::vector<Vector3d>& samples, const Pose& pose,
                                const View& view, const StereoCalibration& c) {
   int inside = 0, contradicted = 0;
@@ -896,8 +914,7 @@ double SilhouetteContradiction(const std::vector<Vector3d>& samples, const Pose&
     const int v = static_cast<int>(std::lround(c.fy * q.y() / q.z() + c.cy));
     if (!view.roi.contains(cv::Point(u, v))) continue;
     ++inside;
-    if (view.mask->at<std::uint8_t>(v, u) != 0) continue;
-    if (!view.hand->empty() && view.hand->at<std::uint8_t>(v, u) != 0) continue;
+    if (view.near_masks.at<std::uint8_t>(v - view.roi.y, u - view.roi.x) != 0) continue;
     const float d = view.disparity.at<float>(v - view.roi.y, u - view.roi.x);
     if (!DisparityMap::Valid(d)) continue;
     if (fb / d > q.z() + 0.03) ++contradicted;
@@ -1254,14 +1271,26 @@ std::optional<Pose> FlushOnPlate(const ObjectShape& s, const Pose& p,
     const Vector3d n = e.pose.rotation().matrix().col(2);  // the plate's face, toward the camera
     const Vector3d surface = e.pose * Vector3d(0, 0, 0.5 * e.size.z());
     int axis = 0;
-    const Vector3d f = FaceToward(p.R, -n, &axis);
+    Vector3d f = FaceToward(p.R, -n, &axis);
     if (std::acos(std::min(1.0, -f.dot(n))) > kFlushTilt) continue;
     const double half = 0.5 * s.size[axis];
     const Vector3d face = p.centre + half * f;
     if (std::abs(n.dot(face - surface)) > kFlushGap) continue;
+    // Pressed with another face than its contact face: the fit rolled the box (under the hand a
+    // box's similar sides look alike); the contact face is what touches the plate.
+    double contact_half = half;
+    if (s.contact_normal) {
+      // Up to the box's half turns: its contact face and the opposite one look alike.
+      Vector3d c = p.R * s.contact_normal->normalized();
+      if (c.dot(n) > 0) c = -c;
+      if (c.dot(f) < std::cos(M_PI / 4)) {
+        f = c;
+        contact_half = 0.5 * std::abs(s.contact_normal->normalized().dot(s.size));
+      }
+    }
     Pose flush;
     flush.R = Eigen::Quaterniond::FromTwoVectors(f, -n).toRotationMatrix() * p.R;
-    flush.centre = face - n * n.dot(face - surface) + half * n;
+    flush.centre = face - n * n.dot(face - surface) + contact_half * n;
     return flush;
   }
   return std::nullopt;
@@ -1284,6 +1313,14 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
                      o.shape.inner_radius < o.shape.size[0] && o.shape.bottom_thickness >= 0 &&
                      o.shape.bottom_thickness < o.shape.size[1]),
       "recover: the object's shape needs positive sizes (and a wall inside its radius)");
+  if (o.shape.contact_normal) {
+    const Vector3d& c = *o.shape.contact_normal;
+    SAKI_THROW_UNLESS(
+        c.allFinite() && c.norm() > 1e-9 && c.cwiseAbs().maxCoeff() > (1 - 1e-6) * c.norm(),
+        core::Format("recover: the contact normal (%g, %g, %g) must lie along one of the box's "
+                     "axes (a face's outward normal)",
+                     c.x(), c.y(), c.z()));
+  }
   const auto known = std::find(demo.mask_ids.begin(), demo.mask_ids.end(), o.object_id);
   if (known == demo.mask_ids.end()) {
     std::string ids;
@@ -1412,6 +1449,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
       const auto depth_start = Clock::now();
       view.disparity = depth.Disparity(frame, view.roi, SearchRange(last_disparity));
       out.depth_seconds += Seconds(depth_start);
+      ComputeNearMasks(&view);
       std::vector<Vector3d> points = RemoveOutliers(
           CloudFromDisparity(mask, view.disparity, view.roi, pose.X_WC, cal, o), camera, extent);
       report.points = static_cast<int>(points.size());

@@ -28,6 +28,10 @@ struct ObjectShape {
   double inner_radius = 0;
   /// [m] a hollow cylinder's bottom (0: open at both ends, a roll of tape)
   double bottom_thickness = 0;
+  /// A box: the outward normal (object frame) of its contact face — the object model's first
+  /// contact surface, an eraser's felt — which touches a plate the object is pressed on
+  /// (RecoverOptions::flush_on_plates); none: whichever face the fit turned toward the plate.
+  std::optional<Eigen::Vector3d> contact_normal;
 };
 
 struct RecoverOptions {

@@ -135,6 +135,14 @@ TEST(DemoRecordingTest, TrueDisparityIsTheRenderedDepth) {
   const perception::Recovery r = perception::Recover(demo, options);
   EXPECT_GT(r.depth_seconds, 0);
   EXPECT_LT(perception::CompareTracks(r.track, truth).position_rmse, 0.01);
+  // A contact face must be one of a box's faces.
+  options.shape.contact_normal = Eigen::Vector3d(0, 1, 1);
+  try {
+    perception::Recover(demo, options);
+    ADD_FAILURE() << "a contact normal off the box's axes was accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("contact normal (0, 1, 1) must lie along one of the box's"));
+  }
 }
 
 perception::ObjectShape Shape(const std::string& cls) {
@@ -142,9 +150,12 @@ perception::ObjectShape Shape(const std::string& cls) {
   if (cls == "tape") {
     s.size = Eigen::Vector3d(0.05, 0.05, 0);
     s.inner_radius = 0.035;
-  } else if (cls == "eraser") {
+  } else if (cls == "eraser") {  // a box and its felt face, from its object model (as saki recover)
+    const skill::ObjectModel eraser =
+        skill::LoadObjectModels(core::AssetPath("objects")).at("eraser");
     s.kind = perception::ObjectShape::Kind::kBox;
-    s.size = Eigen::Vector3d(0.15, 0.05, 0.04);  // assets/objects/eraser.object.json
+    s.size = eraser.size.head<3>();
+    s.contact_normal = eraser.contacts.front().X_OC.rotation().matrix().col(2);
   } else if (cls == "cup") {  // a vessel: its wall and bottom, from its object model
     const skill::ObjectModel cup = skill::LoadObjectModels(core::AssetPath("objects")).at("cup");
     s.size = Eigen::Vector3d(cup.size[0], cup.size[1], 0);
@@ -174,10 +185,11 @@ struct Recovered {
   perception::ObjectTrack truth;
 };
 Recovered RecordAndRecover(const std::string& task, std::uint64_t seed, const std::string& object,
-                           double rate) {
+                           double rate, bool true_disparity = false) {
   const fs::path dir = TestDir(task);
   RecordOptions o;
   o.rate = rate;
+  o.true_disparity = true_disparity;
   RecordDemo(task, seed, dir, o);
   const perception::Demonstration demo = perception::OpenDemonstration(dir);
   perception::RecoverOptions options;
@@ -330,10 +342,11 @@ TEST(DemoRecordingSlowTest, RecoveredCupIsSetDownWhereItThenRests) {
 // The eraser (a 15 x 5 x 4 cm box): lying on the table, its 5 and 4 cm sides look alike to its
 // points and outline, but rolled the wrong way its fit sinks ~1 cm into the table, which is solid
 // (RecoverOptions::solid_classes); pressed on the wall board, mostly under the hand, only its
-// outline tells its sides apart (docs/perception.md, step 4). Seed 5 at 30 Hz: 26.6 deg before
-// the table was solid to the fits, 3.4 deg since (2.9 deg on 2026-12-19); over seeds 0-9 the
-// median errors are 4.7 mm and 3.4 deg, the worst 5.4 mm and 6.7 deg (seed 7, turning onto
-// the board).
+// outline tells its sides apart (docs/perception.md, step 4), and its felt face is what touches
+// the board (ObjectShape::contact_normal). Seed 5 at 30 Hz: 26.6 deg before the table was solid
+// to the fits, 3.4 deg since (2.9 deg on 2026-12-19); over seeds 0-9 the median errors are
+// 4.7 mm and 3.3 deg, the worst 5.4 mm and 4.8 deg (seed 7, turning onto the board; 6.7 deg
+// before the felt face and the silhouette check's margin, 2026-12-23).
 TEST(DemoRecordingSlowTest, RecoveredEraserTrackWithinOneCentimetreAndFiveDegrees) {
   const Recovered rec = RecordAndRecover("wiping", 5, "eraser_0", 30);
   const perception::Recovery& r = rec.recovery;
@@ -355,7 +368,8 @@ TEST(DemoRecordingSlowTest, RecoveredEraserTrackWithinOneCentimetreAndFiveDegree
   const Eigen::Vector3d offset = r.track.entity("board_0").pose.translation() - board.translation();
   EXPECT_LT(std::abs(offset.dot(board.rotation().matrix().col(2))), 0.01);
   // Pressed on the board while wiping, the eraser lies flush on the recovered board's face
-  // (RecoverOptions::flush_on_plates): its felt face (-z) parallel to it and on it.
+  // (RecoverOptions::flush_on_plates): its felt face (±z, the box's half turns alike) parallel to
+  // it and on it.
   const perception::TrackEntity& plate = r.track.entity("board_0");
   const Eigen::Vector3d n = plate.pose.rotation().matrix().col(2);
   const Eigen::Vector3d surface = plate.pose * Eigen::Vector3d(0, 0, 0.5 * plate.size.z());
@@ -365,13 +379,11 @@ TEST(DemoRecordingSlowTest, RecoveredEraserTrackWithinOneCentimetreAndFiveDegree
   for (const perception::TrackFrame& f : r.track.frames) {
     if (!f.measured || !f.orientation) continue;
     const Eigen::Matrix3d R = f.orientation->toRotationMatrix();
-    for (int c = 0; c < 3; ++c) {
-      for (const double sign : {1.0, -1.0}) {
-        const Eigen::Vector3d face = sign * R.col(c);
-        const double half = 0.5 * size[c];
-        if (face.dot(-n) > 1 - 1e-9 && std::abs(n.dot(f.position + half * face - surface)) < 1e-9) {
-          ++flush;
-        }
+    for (const double sign : {1.0, -1.0}) {
+      const Eigen::Vector3d face = sign * R.col(2);
+      const double half = 0.5 * size[2];
+      if (face.dot(-n) > 1 - 1e-9 && std::abs(n.dot(f.position + half * face - surface)) < 1e-9) {
+        ++flush;
       }
     }
   }
@@ -386,6 +398,28 @@ TEST(DemoRecordingSlowTest, RecoveredEraserTrackWithinOneCentimetreAndFiveDegree
 
 namespace saki::sim {
 namespace {
+
+// With exact depth (RecordOptions::true_disparity, as a user's better stereo would give) the
+// eraser lying on the table is found too: block matching smears its disparity over the table
+// beside it, exact disparity does not, so a mask a pixel short of the silhouette once put the
+// true pose's edge samples in front of the table seen behind them, and every fit at rest was
+// rejected (wiping seed 3: 24 of 84 frames measured, none at rest); and the frames at rest are
+// kept across the hand's long gap (ConsistentPath links over it).
+TEST(DemoRecordingSlowTest, WithExactDepthTheEraserAtRestIsFound) {
+  const Recovered rec = RecordAndRecover("wiping", 3, "eraser_0", 15, /*true_disparity=*/true);
+  const perception::Recovery& r = rec.recovery;
+  const perception::TrackErrors e =
+      perception::CompareTracks(r.track, rec.truth, /*symmetric_box=*/true);
+  std::printf(
+      "wiping seed 3, exact depth: %d measured frames of %zu, position RMSE %.1f mm, "
+      "orientation RMSE %.2f deg\n",
+      e.frames, rec.frames, 1e3 * e.position_rmse, e.orientation_rmse_deg);
+  ExpectWithinBounds(e, rec.frames, e.orientation_rmse_deg);
+  ASSERT_FALSE(r.resting.empty());
+  EXPECT_EQ(r.resting.front().support, "table_0");
+  EXPECT_EQ(r.resting.front().begin, 0.0);
+  EXPECT_GE(r.resting.front().frames, 5);
+}
 
 TEST(CalibrationSlowTest, RenderedChessboardsGiveTheTrueCamera) {
   const fs::path dir = TestDir("calibration");
