@@ -32,12 +32,18 @@ fs::path TestDir(const std::string& name) {
   return dir;
 }
 
-TEST(DemoRecordingTest, FolderIsCompleteAndTheCalibrationProjectsTheObject) {
-  const fs::path dir = TestDir("small");
+// A small, fast recording: 320 x 240 at 5 Hz.
+RecordOptions Small() {
   RecordOptions o;
   o.width = 320;
   o.height = 240;
   o.rate = 5;
+  return o;
+}
+
+TEST(DemoRecordingTest, FolderIsCompleteAndTheCalibrationProjectsTheObject) {
+  const fs::path dir = TestDir("small");
+  RecordOptions o = Small();
   const RecordSummary s = RecordDemo("can_disposal", 2, dir, o);
   const perception::Demonstration demo = perception::OpenDemonstration(dir);
   EXPECT_EQ(static_cast<int>(demo.frames.size()), s.frames);
@@ -98,10 +104,7 @@ TEST(DemoRecordingTest, FolderIsCompleteAndTheCalibrationProjectsTheObject) {
 // most the can's radius, and recovery imports it instead of running stereo.
 TEST(DemoRecordingTest, TrueDisparityIsTheRenderedDepth) {
   const fs::path dir = TestDir("true_disparity");
-  RecordOptions o;
-  o.width = 320;
-  o.height = 240;
-  o.rate = 5;
+  RecordOptions o = Small();
   o.true_disparity = true;
   RecordDemo("can_disposal", 2, dir, o);
   const perception::Demonstration demo = perception::OpenDemonstration(dir);

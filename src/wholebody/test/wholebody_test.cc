@@ -86,26 +86,38 @@ TEST(SolveTest, BundledTransportsAreSolved) {
   }
 }
 
+// The first invocation of a bundled task solved from home at the first heading, with the default
+// options and with `change` applied; prints the two solves' cost and work.
+struct BothWays {
+  InvocationPlan with, without;
+};
+BothWays SolveFirstInvocationBothWays(const char* name,
+                                      const std::function<void(SolveOptions&)>& change) {
+  const robot::Model& model = testing::BundledRobot();
+  const Task task = Compile(name);
+  SolveOptions options;
+  options.yaw_offsets = {0.0};
+  const grounding::InvocationTargets& t = task.targets.invocations.front();
+  BothWays r;
+  r.with = Solve(model, t, task.scene, model.HomeConfiguration(), options);
+  change(options);
+  r.without = Solve(model, t, task.scene, model.HomeConfiguration(), options);
+  const Summary &a = r.with.summary, &b = r.without.summary;
+  std::printf("  %-10s cost %.6f / %.6f, %d / %d factorizations, %d / %d evaluations (%s)\n", name,
+              a.total_cost, b.total_cost, a.factorizations, b.factorizations,
+              a.cost_evaluations + a.jacobian_evaluations,
+              b.cost_evaluations + b.jacobian_evaluations, a.solver_reason.c_str());
+  return r;
+}
+
 // Ending a solve when the parabola fitted along a second rejected step promises less than the
 // function tolerance (SolverOptions::stop_on_fitted_decrease) saves that search's trials; on the
 // bundled tasks' first invocations it ends where the search would have, or at most 1 % higher.
 TEST(SolveTest, TheFittedDecreaseStopSavesTrialsNotTheAnswer) {
-  const robot::Model& model = testing::BundledRobot();
   int triggered = 0;
   for (const char* name : {"l1", "s4", "s5", "tape_local"}) {
-    const Task task = Compile(name);
-    SolveOptions options;
-    options.yaw_offsets = {0.0};
-    const grounding::InvocationTargets& t = task.targets.invocations.front();
-    const InvocationPlan with = Solve(model, t, task.scene, model.HomeConfiguration(), options);
-    options.solver.stop_on_fitted_decrease = false;
-    const InvocationPlan without = Solve(model, t, task.scene, model.HomeConfiguration(), options);
-    std::printf("  %-10s cost %.6f / %.6f, %d / %d factorizations, %d / %d evaluations (%s)\n",
-                name, with.summary.total_cost, without.summary.total_cost,
-                with.summary.factorizations, without.summary.factorizations,
-                with.summary.cost_evaluations + with.summary.jacobian_evaluations,
-                without.summary.cost_evaluations + without.summary.jacobian_evaluations,
-                with.summary.solver_reason.c_str());
+    const auto [with, without] = SolveFirstInvocationBothWays(
+        name, [](SolveOptions& o) { o.solver.stop_on_fitted_decrease = false; });
     EXPECT_LE(with.summary.total_cost, 1.01 * without.summary.total_cost) << name;
     EXPECT_EQ(with.summary.status, without.summary.status) << name;
     if (with.summary.solver_reason.starts_with("fitted")) {
@@ -125,18 +137,8 @@ TEST(SolveTest, PresumedRejectionsSkipTrialsNotTheAnswer) {
   const robot::Model& model = testing::BundledRobot();
   int factorizations_with = 0, factorizations_without = 0;
   for (const char* name : {"l1", "s4", "s5", "tape_local"}) {
-    const Task task = Compile(name);
-    SolveOptions options;
-    options.yaw_offsets = {0.0};
-    const grounding::InvocationTargets& t = task.targets.invocations.front();
-    const InvocationPlan with = Solve(model, t, task.scene, model.HomeConfiguration(), options);
-    options.path_presumed_rejections = 0;
-    const InvocationPlan without = Solve(model, t, task.scene, model.HomeConfiguration(), options);
-    std::printf("  %-10s cost %.6f / %.6f, %d / %d factorizations, %d / %d evaluations\n", name,
-                with.summary.total_cost, without.summary.total_cost, with.summary.factorizations,
-                without.summary.factorizations,
-                with.summary.cost_evaluations + with.summary.jacobian_evaluations,
-                without.summary.cost_evaluations + without.summary.jacobian_evaluations);
+    const auto [with, without] =
+        SolveFirstInvocationBothWays(name, [](SolveOptions& o) { o.path_presumed_rejections = 0; });
     EXPECT_EQ(with.summary.status, without.summary.status) << name;
     EXPECT_LE(with.summary.total_cost, 1.01 * without.summary.total_cost) << name;
     factorizations_with += with.summary.factorizations;
