@@ -235,6 +235,14 @@ void AddRecover(CLI::App& app) {
             rest.set_down.stay, mm.x(), mm.y(), mm.z(), rest.set_down.shifted);
       }
     }
+    if (r.hold) {
+      const Eigen::Vector3d& d = r.hold->direction;
+      std::printf(
+          "  held: the hand toward (%.2f, %.2f, %.2f) in the object's frame (from %d touches "
+          "as it was picked up); it weighed the fits of %d frames and changed %d\n",
+          d.x(), d.y(), d.z(), r.hold->reference_frames, r.hold->frames_checked,
+          r.hold->frames_changed);
+    }
     if (r.transport) {
       std::printf("  rigid transport %.2f-%.2f s\n", r.transport->first, r.transport->second);
     }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <future>
 #include <limits>
+#include <numbers>
 #include <numeric>
 #include <unordered_map>
 
@@ -14,6 +15,7 @@
 
 #include "core/error.h"
 #include "core/format.h"
+#include "perception/hold_internal.h"
 #include "perception/stereo_internal.h"
 
 namespace saki::perception {
@@ -25,6 +27,7 @@ using Eigen::Vector3d;
 using Clock = std::chrono::steady_clock;
 
 constexpr double kMovedDistance = 0.01;   // [m] moved from rest: in the hand (as skill/)
+constexpr int kMinRestingFrames = 3;      // measured frames to pool for a rest, at least
 constexpr double kRobustScale = 0.004;    // [m] Cauchy scale of the shape fit
 constexpr double kInlierDistance = 0.01;  // [m] a point this close to the fitted surface fits
 constexpr double kPlateThickness = 0.02;  // [m] a board's thickness (its back is never seen)
@@ -665,6 +668,7 @@ double Turn(const ObjectShape& s, const Matrix3d& A, const Matrix3d& B) {
 struct Candidate {
   Pose pose;
   double cost = 0;  // the fit's data cost (points and outline)
+  double hold = 0;  // [robust units] its disagreement with the hand's hold (HoldCost)
 };
 
 // The track-level choice among the frames' candidates: the path through at most one candidate
@@ -689,7 +693,7 @@ std::vector<int> ConsistentPath(const ObjectShape& shape,
   auto Unary = [&](std::size_t k, std::size_t c) {
     double lowest = candidates[k][c].cost;
     for (const Candidate& other : candidates[k]) lowest = std::min(lowest, other.cost);
-    return (candidates[k][c].cost - lowest) / unit;
+    return (candidates[k][c].cost - lowest) / unit + candidates[k][c].hold;
   };
   // total[m][c]: the cheapest path ending at candidate c of frame with[m]; from[m][c] its
   // previous (m', c'), or (-1, -1) when it starts there.
@@ -742,6 +746,153 @@ std::vector<int> ConsistentPath(const ObjectShape& shape,
     at = from[static_cast<std::size_t>(at.first)][static_cast<std::size_t>(at.second)];
   }
   return chosen;
+}
+
+// --- the hand's hold (docs/perception.md, step 7): a hand that holds an object holds it the
+// same way until it lets go, so its points near the object keep their place in the object's
+// frame. A fit that agrees with the points it sees of the object but turns the object under the
+// hand (the eraser's roll about its long axis, when the hand leaves a 10 x 20 px patch: its 5 and
+// 4 cm sides look alike) puts the hand on another side of it. The hold's direction: the mean of
+// the hand's points within 12 cm of the object's centre, in the object's frame (HoldDirection),
+// measured in the hand's last touches before it lifts the resting object (FindHoldReference).
+// Measured on eraser seed 15 (block matching, the reference taken at the true pose): at the
+// true poses the direction stays within 7-25 deg of it through the whole hold (the visible part
+// of the hand changes with the view), the fits rolled a quarter turn read 45-67 deg.
+constexpr int kHoldPointsKept = 400;  // per frame, subsampled
+constexpr int kHoldReferenceFrames = 10;
+static_assert(internal::kHoldCap < kPathSkip);
+
+}  // namespace
+
+namespace internal {
+
+std::optional<Vector3d> HoldDirection(const Matrix3d& R_WO, const Vector3d& p_WO,
+                                      const std::vector<Vector3d>& hand_W) {
+  constexpr double kReach = 0.12;  // [m]
+  constexpr int kMinPoints = 10;
+  Vector3d sum = Vector3d::Zero();
+  int count = 0;
+  for (const Vector3d& q : hand_W) {
+    const Vector3d local = R_WO.transpose() * (q - p_WO);
+    if (!local.allFinite() || local.norm() > kReach) continue;
+    sum += local;
+    ++count;
+  }
+  if (count < kMinPoints || sum.norm() < 1e-9) return std::nullopt;
+  return Vector3d(sum.normalized());
+}
+
+double HoldTurn(const Vector3d& direction, const Vector3d& reference) {
+  double best = std::numbers::pi;
+  for (const Matrix3d& S : BoxSymmetries()) {
+    best = std::min(best, std::acos(std::clamp(direction.dot(S * reference), -1.0, 1.0)));
+  }
+  return best;
+}
+
+double HoldCost(double turn) {
+  constexpr double kSlack = 0.35, kScale = 0.17;  // [rad]
+  const double over = std::max(0.0, turn - kSlack) / kScale;
+  return std::min(kHoldCap, over * over);
+}
+
+}  // namespace internal
+
+namespace {
+
+using internal::HoldCost;
+using internal::HoldTurn;
+
+std::optional<Vector3d> HoldDirection(const Pose& pose, const std::vector<Vector3d>& hand) {
+  return internal::HoldDirection(pose.R, pose.centre, hand);
+}
+
+// The hold's reference direction from the path `chosen` (ConsistentPath's, one index per frame
+// or -1): the object's rest before the hand's first touch (the medoid of its frames' chosen
+// rotations, the median of their centres), and the last kHoldReferenceFrames touched frames
+// before the lift (a touch seen in the image may be a hand still above the object; the last
+// touches before it moves are the grip it is carried with). Without them, the same at the end:
+// the rest after the hand's last touch and the touches before it. None when neither rest has
+// kMinRestingFrames chosen frames followed by a touched frame with kHoldMinPoints hand points
+// on the object.
+struct HoldReference {
+  Vector3d direction = Vector3d::Zero();
+  int frames = 0;
+};
+std::optional<HoldReference> FindHoldReference(
+    const std::vector<std::vector<Candidate>>& candidates, const std::vector<int>& chosen,
+    const std::vector<bool>& touched, const std::vector<std::vector<Vector3d>>& hand) {
+  const std::size_t n = candidates.size();
+  auto pose_of = [&](std::size_t k) -> const Pose& {
+    return candidates[k][static_cast<std::size_t>(chosen[k])].pose;
+  };
+  auto from_rest = [&](bool forward) -> std::optional<HoldReference> {
+    auto frame = [&](std::size_t i) { return forward ? i : n - 1 - i; };
+    std::size_t i = 0;
+    std::vector<std::size_t> rest;
+    for (; i < n && !touched[frame(i)]; ++i) {
+      if (chosen[frame(i)] >= 0) rest.push_back(frame(i));
+    }
+    if (static_cast<int>(rest.size()) < kMinRestingFrames) return std::nullopt;
+    Pose at_rest;
+    double least = std::numeric_limits<double>::infinity();
+    std::vector<double> xs, ys, zs;
+    for (const std::size_t a : rest) {
+      double sum = 0;
+      for (const std::size_t b : rest) sum += SymmetricAngle(pose_of(a).R, pose_of(b).R);
+      if (sum < least) {
+        least = sum;
+        at_rest.R = pose_of(a).R;
+      }
+      xs.push_back(pose_of(a).centre.x());
+      ys.push_back(pose_of(a).centre.y());
+      zs.push_back(pose_of(a).centre.z());
+    }
+    at_rest.centre = Vector3d(Median(xs), Median(ys), Median(zs));
+    // The touched frames until the lift (the first of three chosen frames in a row that moved;
+    // a single wrong fit does not end it), skipping frames without an observation.
+    auto moved = [&](std::size_t k) {
+      return (pose_of(k).centre - at_rest.centre).norm() >= kMovedDistance;
+    };
+    std::vector<std::size_t> still, lifting;  // the lift: the three moved frames
+    for (int run = 0; i < n && run < 3; ++i) {
+      const std::size_t k = frame(i);
+      if (candidates[k].empty() && hand[k].empty()) continue;  // nothing seen
+      if (!touched[k]) break;  // the hand let go again before it lifted the object
+      if (chosen[k] < 0) continue;
+      run = moved(k) ? run + 1 : 0;
+      if (run == 0) {
+        still.push_back(k);
+        lifting.clear();
+      } else {
+        lifting.push_back(k);
+      }
+    }
+    // The last touches before the lift: the hand holds it then as it will while carrying it.
+    // When the hand came down onto it and lifted it at once (its points near the object only
+    // once it moved), the lift's: the object still turned as it rested, where the fit puts it.
+    Vector3d sum = Vector3d::Zero();
+    int used = 0;
+    for (std::size_t m = still.size(); m-- > 0 && used < kHoldReferenceFrames;) {
+      if (const std::optional<Vector3d> d = HoldDirection(at_rest, hand[still[m]])) {
+        sum += *d;
+        ++used;
+      }
+    }
+    const int still_used = used;
+    for (std::size_t m = 0; m < lifting.size() && still_used == 0; ++m) {
+      Pose lifted = at_rest;
+      lifted.centre = pose_of(lifting[m]).centre;
+      if (const std::optional<Vector3d> d = HoldDirection(lifted, hand[lifting[m]])) {
+        sum += *d;
+        ++used;
+      }
+    }
+    if (used == 0 || sum.norm() < 1e-9) return std::nullopt;
+    return HoldReference{sum.normalized(), used};
+  };
+  if (std::optional<HoldReference> r = from_rest(true)) return r;
+  return from_rest(false);
 }
 
 // Starting poses for a frame with no recent estimate: the visible surface's centroid pushed
@@ -1172,7 +1323,6 @@ constexpr double kSupportGap = 0.02;  // [m]
 // A box whose nearest face down is tilted more than this, or a cylinder neither this near
 // upright nor this near lying, leans on something: it is not set on a support.
 constexpr double kRestingTilt = 0.5;  // [rad]
-constexpr int kMinRestingFrames = 3;  // measured frames to pool, at least
 
 // The rotation nearest to R in which the object rests on a horizontal surface: a box on the
 // face whose normal points most downward, a cylinder upright (either end down) or on its side.
@@ -1382,6 +1532,9 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   std::optional<Pose> last;
   double last_t = -1e9;
   std::vector<std::vector<Candidate>> frame_candidates;  // per frame, the best first
+  // Per frame, a box's: the hand's points with depth (subsampled) where it touches the object.
+  std::vector<std::vector<Vector3d>> hand_points;
+  const bool is_box = o.shape.kind == ObjectShape::Kind::kBox;
   // The built-in stereo searches ±kSearchMargin px around the object's last disparity (a
   // quarter to half of the full range's work); the full range until the first fit.
   std::optional<double> last_disparity;
@@ -1428,6 +1581,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
       if (report.mask_pixels == 0) report.why_not = "empty mask";
     }
     in_contact.push_back(contact);
+    std::vector<Vector3d> held;
     if (report.why_not.empty()) {
       const Vector3d camera = pose.X_WC.translation();
       // Depth over the mask's box grown by half its size: the object's points, and the
@@ -1450,6 +1604,12 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
       view.disparity = depth.Disparity(frame, view.roi, SearchRange(last_disparity));
       out.depth_seconds += Seconds(depth_start);
       ComputeNearMasks(&view);
+      if (is_box && contact) {  // the hand's points, away from its mask's mixed-depth rim
+        cv::Mat inner;
+        cv::erode(hand, inner, Disc(1));
+        held = Subsample(CloudFromDisparity(inner, view.disparity, view.roi, pose.X_WC, cal, o),
+                         kHoldPointsKept);
+      }
       std::vector<Vector3d> points = RemoveOutliers(
           CloudFromDisparity(mask, view.disparity, view.roi, pose.X_WC, cal, o), camera, extent);
       report.points = static_cast<int>(points.size());
@@ -1563,6 +1723,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
       }
     }
     frame_candidates.push_back(std::move(candidates));
+    hand_points.push_back(std::move(held));
     frames.push_back(tf);
     out.frames.push_back(report);
   }
@@ -1573,7 +1734,33 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   {
     std::vector<double> times;
     for (const TrackFrame& f : frames) times.push_back(f.t);
-    const std::vector<int> chosen = ConsistentPath(o.shape, frame_candidates, times);
+    std::vector<int> chosen = ConsistentPath(o.shape, frame_candidates, times);
+    // A box held by a hand: the candidates the hand's hold disagrees with cost more, and the
+    // path is chosen again (step 7).
+    if (is_box) {
+      if (const std::optional<HoldReference> ref =
+              FindHoldReference(frame_candidates, chosen, in_contact, hand_points)) {
+        HandHold hold;
+        hold.direction = ref->direction;
+        hold.reference_frames = ref->frames;
+        for (std::size_t k = 0; k < frames.size(); ++k) {
+          bool checked = false;
+          for (Candidate& c : frame_candidates[k]) {
+            const std::optional<Vector3d> d = HoldDirection(c.pose, hand_points[k]);
+            if (!d) continue;
+            c.hold = HoldCost(HoldTurn(*d, ref->direction));
+            checked = true;
+          }
+          hold.frames_checked += checked ? 1 : 0;
+        }
+        const std::vector<int> again = ConsistentPath(o.shape, frame_candidates, times);
+        for (std::size_t k = 0; k < frames.size(); ++k) {
+          hold.frames_changed += again[k] != chosen[k] ? 1 : 0;
+        }
+        chosen = again;
+        out.hold = hold;
+      }
+    }
     for (std::size_t k = 0; k < frames.size(); ++k) {
       if (frame_candidates[k].empty()) continue;
       if (chosen[k] < 0) {

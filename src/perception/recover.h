@@ -117,6 +117,20 @@ struct FrameReport {
   std::string why_not;  ///< when not measured: "no mask file", "empty mask", "12 points", ...
 };
 
+/// A box's hold by the hand (docs/perception.md, step 7): where the hand's points near it lie
+/// in its frame (the unit mean of those within 12 cm of its centre), measured in the hand's last
+/// touches before it lifts the resting box, at the rest's pose (or, when the hand came down and
+/// lifted at once, in the lift's first frames; or at the end, in the touches before the rest
+/// after the release). Fits that turn the held box against it (the points a hand leaves visible
+/// of a box rolled a quarter turn fit as well, but put the hand on another side) cost more on the
+/// track's path. Needs the hand's masks; none for a cylinder (its spin is unobservable).
+struct HandHold {
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();  ///< unit, in the object's frame
+  int reference_frames = 0;                             ///< touched frames it was measured in
+  int frames_checked = 0;                               ///< frames whose candidate fits it weighed
+  int frames_changed = 0;                               ///< frames whose chosen fit it changed
+};
+
 struct Recovery {
   ObjectTrack track;
   std::vector<FrameReport> frames;
@@ -125,6 +139,7 @@ struct Recovery {
   /// needed for the end; without them, to the last measured frame).
   std::optional<std::pair<double, double>> transport;
   std::vector<RestingSpan> resting;  ///< before the pick-up and after the release, when found
+  std::optional<HandHold> hold;      ///< a box's, when the hand's masks let it be measured
   double read_seconds = 0;           ///< wall time waiting for image files to decode
   double depth_seconds = 0;  ///< wall time in stereo matching (or reading imported disparity)
   double fit_seconds = 0;    ///< wall time in everything else (masks, clouds, fits, entities)

@@ -361,6 +361,15 @@ TEST(DemoRecordingSlowTest, RecoveredEraserTrackWithinOneCentimetreAndFiveDegree
       "%.2f deg\n",
       e.frames, rec.frames, 1e3 * e.position_rmse, e.orientation_rmse_deg);
   ExpectWithinBounds(e, rec.frames, e.orientation_rmse_deg);
+  // The hand's hold (docs/perception.md, step 7): measured in its touches before the lift (the
+  // grip record-demo gives it is from above, the palm on the eraser's back), and it weighed the
+  // fits of the frames it touches.
+  ASSERT_TRUE(r.hold.has_value());
+  std::printf("  hold (%.2f, %.2f, %.2f) from %d frames, %d checked, %d changed\n",
+              r.hold->direction.x(), r.hold->direction.y(), r.hold->direction.z(),
+              r.hold->reference_frames, r.hold->frames_checked, r.hold->frames_changed);
+  EXPECT_GE(r.hold->reference_frames, 3);
+  EXPECT_GE(r.hold->frames_checked, static_cast<int>(0.2 * rec.frames));
   for (const perception::TrackFrame& f : r.track.frames) {
     EXPECT_EQ(f.measured, f.rotation == perception::RotationObserved::kFull);
     EXPECT_EQ(f.measured, f.orientation.has_value());
