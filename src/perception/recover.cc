@@ -812,9 +812,10 @@ std::optional<Vector3d> HoldDirection(const Pose& pose, const std::vector<Vector
 // rotations, the median of their centres), and the last kHoldReferenceFrames touched frames
 // before the lift (a touch seen in the image may be a hand still above the object; the last
 // touches before it moves are the grip it is carried with). Without them, the same at the end:
-// the rest after the hand's last touch and the touches before it. None when neither rest has
-// kMinRestingFrames chosen frames followed by a touched frame with kHoldMinPoints hand points
-// on the object.
+// the rest after the hand's last touch and the touches before it. When the hand came down onto
+// the object and lifted it at once (none of those touches has hand points near it), the lift's
+// first frames, at the rest's rotation. None when neither rest has kMinRestingFrames chosen
+// frames followed by a touched frame with a hold direction (HoldDirection).
 struct HoldReference {
   Vector3d direction = Vector3d::Zero();
   int frames = 0;
