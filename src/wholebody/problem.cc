@@ -304,6 +304,35 @@ Evaluator::Evaluator(const Problem& problem, const Evaluator* parent) : problem_
   active_boxes_.reserve(obstacles_.size());
   cluster_box_near_.assign(clusters_.size() * obstacles_.size(), 1);
   cluster_c_.resize(clusters_.size());
+  cluster_body_near_.assign(clusters_.size() * body_boxes_.size(), 1);
+  cluster_needed_.assign(clusters_.size(), 1);
+  cluster_body_.assign(clusters_.size(), -1);
+  cluster_against_body_.assign(clusters_.size(), 0);
+  for (std::size_t c = 0; c < clusters_.size(); ++c) {
+    cluster_body_[c] = sphere_body_of_[static_cast<std::size_t>(clusters_[c].first)];
+    for (int s = clusters_[c].first; s < clusters_[c].first + clusters_[c].count; ++s) {
+      if (problem_.spheres[s].group != Problem::kGroupBody && arm_moves_[s]) {
+        cluster_against_body_[c] = 1;
+      }
+    }
+  }
+  if (parent != nullptr) {
+    rigid_mean_B_ = parent->rigid_mean_B_;
+  } else {
+    const std::size_t C = clusters_.size();
+    auto means = std::make_shared<std::vector<Vector3d>>(C * problem_.K(), Vector3d::Zero());
+    for (int k = problem_.fixed_prefix; k < problem_.K(); ++k) {
+      for (std::size_t c = 0; c < C; ++c) {
+        if (cluster_body_[c] >= 0) continue;
+        Vector3d sum = Vector3d::Zero();
+        for (int s = clusters_[c].first; s < clusters_[c].first + clusters_[c].count; ++s) {
+          sum += (*rigid_c_B_)[static_cast<std::size_t>(k) * S + s];
+        }
+        (*means)[static_cast<std::size_t>(k) * C + c] = sum / clusters_[c].count;
+      }
+    }
+    rigid_mean_B_ = std::move(means);
+  }
   body_X_.resize(moving_bodies_.size());
   sphere_c_.resize(S);
   sphere_J_.assign(S, Eigen::MatrixXd::Zero(3, problem_.n()));
@@ -613,12 +642,12 @@ double Evaluator::Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* 
       const Vector3d t_WB(z_[k][0], z_[k][1], 0.0);
       if (!moving_bodies_.empty()) model.Poses(moving_bodies_, z_[k], body_X_.data());
       const Vector3d* rigid_c = rigid_c_B_->data() + static_cast<std::size_t>(k) * S;
-      for (int s = 0; s < S; ++s) {
+      auto place = [&](int s) {
         const int b = sphere_body_of_[s];
         sphere_c_[s] =
             b < 0 ? Vector3d(R_WB * rigid_c[s] + t_WB) : body_X_[b] * P.spheres[s].center;
         sphere_J_ready_[s] = 0;
-      }
+      };
       active_boxes_.clear();
       for (std::size_t b = 0; b < obstacles_.size(); ++b) {
         if (k >= obstacles_[b].first_sample && k <= obstacles_[b].last_sample) {
@@ -626,26 +655,55 @@ double Evaluator::Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* 
         }
       }
       const std::size_t A = active_boxes_.size();
-      if (!Sink::kWantsInactive) {
+      if (Sink::kWantsInactive) {
+        for (int s = 0; s < S; ++s) place(s);
+      } else {
+        // Per cluster (a body's spheres): its centre (a moving body's from its pose, without
+        // placing its spheres), which obstacles, body boxes and other clusters it may reach; only
+        // the spheres of clusters near something are placed. Conservative: a sphere farther than
+        // its cluster's reach cannot touch what the cluster cannot.
+        const std::size_t nb = body_boxes_.size();
+        const Vector3d* rigid_mean =
+            rigid_mean_B_->data() + static_cast<std::size_t>(k) * clusters_.size();
         for (std::size_t c = 0; c < clusters_.size(); ++c) {
-          Vector3d mean = Vector3d::Zero();
-          for (int s = clusters_[c].first; s < clusters_[c].first + clusters_[c].count; ++s) {
-            mean += sphere_c_[s];
-          }
-          cluster_c_[c] = mean / clusters_[c].count;
+          const SphereCluster& cluster = clusters_[c];
+          const int body = cluster_body_[c];
+          cluster_c_[c] =
+              body >= 0 ? body_X_[body] * cluster.mean : Vector3d(R_WB * rigid_mean[c] + t_WB);
+          bool needed = false;
           for (std::size_t a = 0; a < A; ++a) {
             const BoxCache& box = obstacles_[active_boxes_[a]];
             const double reach =
-                box.bound + clusters_[c].radius + P.clearance_margin + box.extra_margin + 1e-9;
-            cluster_box_near_[c * A + a] =
-                (cluster_c_[c] - box.center).squaredNorm() <= reach * reach;
+                box.bound + cluster.radius + P.clearance_margin + box.extra_margin + 1e-9;
+            const bool near = (cluster_c_[c] - box.center).squaredNorm() <= reach * reach;
+            cluster_box_near_[c * A + a] = near;
+            needed = needed || near;
           }
+          // Body boxes: only for arm spheres that move relative to the base (see below).
+          if (cluster_against_body_[c]) {  // (read only for such clusters' spheres)
+            const Vector3d c_B = R_WB.transpose() * (cluster_c_[c] - t_WB);
+            for (std::size_t i = 0; i < nb; ++i) {
+              const BoxCache& box = body_boxes_[i];
+              const double reach = box.bound + cluster.radius + P.clearance_margin + 1e-9;
+              const bool near = (c_B - box.center).squaredNorm() <= reach * reach;
+              cluster_body_near_[c * nb + i] = near;
+              needed = needed || near;
+            }
+          }
+          cluster_needed_[c] = needed;
         }
         for (std::size_t c = 0; c < cluster_pairs_.size(); ++c) {
           const int a = cluster_pairs_[c][0], b = cluster_pairs_[c][1];
           const double reach =
               clusters_[a].radius + clusters_[b].radius + P.clearance_margin + 1e-9;
           cluster_pair_near_[c] = (cluster_c_[a] - cluster_c_[b]).squaredNorm() <= reach * reach;
+          if (cluster_pair_near_[c]) cluster_needed_[a] = cluster_needed_[b] = 1;
+        }
+        for (std::size_t c = 0; c < clusters_.size(); ++c) {
+          if (!cluster_needed_[c]) continue;
+          for (int s = clusters_[c].first; s < clusters_[c].first + clusters_[c].count; ++s) {
+            place(s);
+          }
         }
       }
       // The sphere centre's Jacobian in variable columns (3 × n), computed on first use.
@@ -683,10 +741,15 @@ double Evaluator::Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* 
         sink.Dense(term, k, rv, row);
       };
       for (int s = 0; s < S; ++s) {
+        if (!Sink::kWantsInactive && !cluster_needed_[cluster_of_[s]]) {
+          s = clusters_[cluster_of_[s]].first + clusters_[cluster_of_[s]].count - 1;  // its last
+          continue;
+        }
         const Sphere& sphere = P.spheres[s];
         const Vector3d& c = sphere_c_[s];
         const unsigned bit = 1u << sphere.group;
         const char* near_box = cluster_box_near_.data() + cluster_of_[s] * A;
+        const char* near_body = cluster_body_near_.data() + cluster_of_[s] * body_boxes_.size();
         for (std::size_t a = 0; a < A; ++a) {
           const BoxCache& box = obstacles_[active_boxes_[a]];
           if (box.ignore_groups & bit) continue;
@@ -705,7 +768,9 @@ double Evaluator::Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* 
         if (sphere.group == Problem::kGroupBody) continue;
         if (!arm_moves_[s]) continue;  // fixed relative to the body boxes: a constant
         const Vector3d c_B = R_WB.transpose() * (c - t_WB);  // the boxes are fixed in the base
-        for (const BoxCache& body : body_boxes_) {
+        for (std::size_t i = 0; i < body_boxes_.size(); ++i) {
+          const BoxCache& body = body_boxes_[i];
+          if (!Sink::kWantsInactive && !near_body[i]) continue;
           if (body.ignore_groups & bit) continue;
           const double reach = body.bound + sphere.radius + P.clearance_margin;
           if (!Sink::kWantsInactive && (c_B - body.center).squaredNorm() > reach * reach) continue;

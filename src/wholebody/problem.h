@@ -258,6 +258,9 @@ class Evaluator {
   std::vector<int> sphere_body_of_;  // per sphere: index into moving_bodies_, or −1 if rigid
   // K × spheres: a rigid sphere's centre in the base frame (shared with the helper)
   std::shared_ptr<const std::vector<Eigen::Vector3d>> rigid_c_B_;
+  // Per sample and cluster (K × clusters): a rigid cluster's mean sphere centre in the base frame
+  // (the mean of its rows of rigid_c_B_); unused for a moving body's.
+  std::shared_ptr<const std::vector<Eigen::Vector3d>> rigid_mean_B_;
   std::vector<core::SE3> body_X_;          // per moving body: its pose at the sample
   std::vector<Eigen::Vector3d> sphere_c_;  // centre, world
   std::vector<Eigen::MatrixXd> sphere_J_;  // 3 × n centre Jacobian, computed on first use
@@ -280,6 +283,10 @@ class Evaluator {
   std::vector<int> active_boxes_;           // the obstacles whose samples include the sample
   std::vector<char> cluster_box_near_;      // per cluster × active obstacle, at the sample
   std::vector<Eigen::Vector3d> cluster_c_;  // per cluster, at the sample
+  std::vector<char> cluster_body_near_;     // per cluster × body box, at the sample
+  std::vector<char> cluster_needed_;        // per cluster: near anything, at the sample
+  std::vector<int> cluster_body_;           // per cluster: its moving body, or -1 (rigid)
+  std::vector<char> cluster_against_body_;  // per cluster: has spheres checked against body boxes
   robot::Jacobian J_frame_;
   Eigen::MatrixXd Jr_;  // workspace rows × n for one residual block
 };
