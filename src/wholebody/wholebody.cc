@@ -263,17 +263,55 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
       summary->max_penetration_what = what;
     }
   };
+  const std::size_t B = bodies.size(), NB = P.body_boxes.size();
+  std::vector<char> needed(B), body_near_body(B * NB);
   // Fixed samples (the measured start) are what they are: only the planned ones count.
   for (int k = std::max(first_sample, P.fixed_prefix); k < P.K(); ++k) {
     model.Poses(bodies, z[k], X_bodies.data());
-    // The arms against the robot's own body (boxes fixed in the base frame) and each other.
     const core::SE3 X_WB(core::SO3::RotZ(z[k][2]), Vector3d(z[k][0], z[k][1], 0.0));
+    const core::SE3 X_BW = X_WB.Inverse();
+    // Per body first (its spheres' bound, the cluster): which of the robot's boxes, the other
+    // arm's bodies and the obstacles in force it may touch; only the spheres of bodies that may
+    // touch something are placed and checked (a sphere outside its body's bound touches nothing
+    // the bound does not).
+    active.clear();
+    for (std::size_t b = 0; b < P.obstacles.size(); ++b) {
+      if (k >= P.obstacles[b].first_sample && k <= P.obstacles[b].last_sample) active.push_back(b);
+    }
+    for (std::size_t b = 0; b < B; ++b) {
+      body_mean[b] = X_bodies[b] * clusters[b].mean;
+      bool near_any = false;
+      const Vector3d mean_B = X_BW * body_mean[b];
+      for (std::size_t i = 0; i < NB; ++i) {
+        const bool near = (mean_B - P.body_boxes[i].pose.translation()).norm() <=
+                          body_bound[i] + clusters[b].radius + 1e-9;
+        body_near_body[b * NB + i] = near;
+        near_any = near_any || near;
+      }
+      for (std::size_t a = 0; a < active.size(); ++a) {
+        const bool near = (body_mean[b] - P.obstacles[active[a]].pose.translation()).norm() <=
+                          bound[active[a]] + clusters[b].radius + 1e-9;
+        body_box_near[b * P.obstacles.size() + a] = near;
+        near_any = near_any || near;
+      }
+      needed[b] = near_any;
+    }
+    for (std::size_t q = 0; q < body_pairs.size(); ++q) {
+      const int a = body_pairs[q][0], b = body_pairs[q][1];
+      body_pair_near[q] =
+          (body_mean[a] - body_mean[b]).norm() < clusters[a].radius + clusters[b].radius + 1e-9;
+      if (body_pair_near[q]) needed[a] = needed[b] = 1;
+    }
     for (std::size_t s = 0; s < P.spheres.size(); ++s) {
-      centres[s] = X_bodies[body_of[s]] * P.spheres[s].center;
+      if (needed[body_of[s]]) centres[s] = X_bodies[body_of[s]] * P.spheres[s].center;
+    }
+    // The arms against the robot's own body (boxes fixed in the base frame) and each other.
+    for (std::size_t s = 0; s < P.spheres.size(); ++s) {
       const Sphere& sphere = P.spheres[s];
-      if (sphere.group == Problem::kGroupBody) continue;
-      const Vector3d c_B = X_WB.Inverse() * centres[s];
-      for (std::size_t b = 0; b < P.body_boxes.size(); ++b) {
+      if (sphere.group == Problem::kGroupBody || !needed[body_of[s]]) continue;
+      const Vector3d c_B = X_BW * centres[s];
+      for (std::size_t b = 0; b < NB; ++b) {
+        if (!body_near_body[body_of[s] * NB + b]) continue;
         const Box& box = P.body_boxes[b];
         if ((box.ignore_groups >> sphere.group) & 1u) continue;
         if ((c_B - box.pose.translation()).norm() > body_bound[b] + sphere.radius) continue;
@@ -285,55 +323,17 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
         }
       }
     }
-    // Broad phase between the arms: the spheres of one side within one bounding sphere.
-    bool arms_near = false;
-    if (!P.self_pairs.empty()) {
-      Vector3d lo = Vector3d::Constant(INFINITY), hi = -lo;
-      double r_max = 0;
-      for (const auto& pair : P.self_pairs) {
-        lo = lo.cwiseMin(centres[pair[0]]);
-        hi = hi.cwiseMax(centres[pair[0]]);
-        r_max = std::max(r_max, P.spheres[pair[0]].radius);
-      }
-      const Vector3d mid = 0.5 * (lo + hi);
-      const double arm_bound = 0.5 * (hi - lo).norm() + r_max;
-      for (const auto& pair : P.self_pairs) {
-        if ((centres[pair[1]] - mid).norm() < arm_bound + P.spheres[pair[1]].radius) {
-          arms_near = true;
-          break;
-        }
-      }
-    }
-    for (std::size_t b = 0; b < bodies.size(); ++b) body_mean[b] = X_bodies[b] * clusters[b].mean;
-    if (arms_near) {
-      for (std::size_t q = 0; q < body_pairs.size(); ++q) {
-        const int a = body_pairs[q][0], b = body_pairs[q][1];
-        body_pair_near[q] =
-            (body_mean[a] - body_mean[b]).norm() < clusters[a].radius + clusters[b].radius + 1e-9;
-      }
-    }
     for (std::size_t p = 0; p < P.self_pairs.size(); ++p) {
-      if (!arms_near) break;
       if (!body_pair_near[pair_body_pair[p]]) continue;
       const auto& pair = P.self_pairs[p];
       const Sphere &a = P.spheres[pair[0]], &b = P.spheres[pair[1]];
       const double depth = a.radius + b.radius - (centres[pair[0]] - centres[pair[1]]).norm();
       if (depth > summary->max_penetration) deeper(depth, k, a.name + " inside " + b.name);
     }
-    // Against the obstacles whose samples include this one; a body whose spheres' bound is
-    // clear of a box has no sphere in it.
-    active.clear();
-    for (std::size_t b = 0; b < P.obstacles.size(); ++b) {
-      if (k >= P.obstacles[b].first_sample && k <= P.obstacles[b].last_sample) active.push_back(b);
-    }
-    for (std::size_t b = 0; b < bodies.size(); ++b) {
-      for (std::size_t a = 0; a < active.size(); ++a) {
-        body_box_near[b * P.obstacles.size() + a] =
-            (body_mean[b] - P.obstacles[active[a]].pose.translation()).norm() <=
-            bound[active[a]] + clusters[b].radius + 1e-9;
-      }
-    }
+    // Against the obstacles whose samples include this one (a body whose spheres' bound is
+    // clear of a box has no sphere in it).
     for (std::size_t s = 0; s < P.spheres.size(); ++s) {
+      if (!needed[body_of[s]]) continue;
       const Sphere& sphere = P.spheres[s];
       const Vector3d& c = centres[s];
       for (std::size_t a = 0; a < active.size(); ++a) {
