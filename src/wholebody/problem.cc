@@ -302,9 +302,10 @@ Evaluator::Evaluator(const Problem& problem, const Evaluator* parent) : problem_
   }
   cluster_pair_near_.assign(cluster_pairs_.size(), 1);
   active_boxes_.reserve(obstacles_.size());
-  cluster_box_near_.assign(clusters_.size() * obstacles_.size(), 1);
   cluster_c_.resize(clusters_.size());
   cluster_body_near_.assign(clusters_.size() * body_boxes_.size(), 1);
+  cluster_near_boxes_.assign(clusters_.size() * obstacles_.size(), 0);
+  cluster_near_count_.assign(clusters_.size(), 0);
   cluster_needed_.assign(clusters_.size(), 1);
   cluster_body_.assign(clusters_.size(), -1);
   cluster_against_body_.assign(clusters_.size(), 0);
@@ -670,15 +671,18 @@ double Evaluator::Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* 
           const int body = cluster_body_[c];
           cluster_c_[c] =
               body >= 0 ? body_X_[body] * cluster.mean : Vector3d(R_WB * rigid_mean[c] + t_WB);
-          bool needed = false;
+          int* near_boxes = cluster_near_boxes_.data() + c * obstacles_.size();
+          int near_count = 0;
           for (std::size_t a = 0; a < A; ++a) {
             const BoxCache& box = obstacles_[active_boxes_[a]];
             const double reach =
                 box.bound + cluster.radius + P.clearance_margin + box.extra_margin + 1e-9;
-            const bool near = (cluster_c_[c] - box.center).squaredNorm() <= reach * reach;
-            cluster_box_near_[c * A + a] = near;
-            needed = needed || near;
+            if ((cluster_c_[c] - box.center).squaredNorm() <= reach * reach) {
+              near_boxes[near_count++] = static_cast<int>(a);
+            }
           }
+          cluster_near_count_[c] = near_count;
+          bool needed = near_count > 0;
           // Body boxes: only for arm spheres that move relative to the base (see below).
           if (cluster_against_body_[c]) {  // (read only for such clusters' spheres)
             const Vector3d c_B = R_WB.transpose() * (cluster_c_[c] - t_WB);
@@ -748,12 +752,16 @@ double Evaluator::Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* 
         const Sphere& sphere = P.spheres[s];
         const Vector3d& c = sphere_c_[s];
         const unsigned bit = 1u << sphere.group;
-        const char* near_box = cluster_box_near_.data() + cluster_of_[s] * A;
         const char* near_body = cluster_body_near_.data() + cluster_of_[s] * body_boxes_.size();
-        for (std::size_t a = 0; a < A; ++a) {
+        // The active obstacles its cluster is near (all of them when every row is wanted).
+        const int* near_boxes = cluster_near_boxes_.data() + cluster_of_[s] * obstacles_.size();
+        const int near_count =
+            Sink::kWantsInactive ? static_cast<int>(A) : cluster_near_count_[cluster_of_[s]];
+        for (int q = 0; q < near_count; ++q) {
+          const std::size_t a = Sink::kWantsInactive ? static_cast<std::size_t>(q)
+                                                     : static_cast<std::size_t>(near_boxes[q]);
           const BoxCache& box = obstacles_[active_boxes_[a]];
           if (box.ignore_groups & bit) continue;
-          if (!Sink::kWantsInactive && !near_box[a]) continue;
           const double margin =
               P.clearance_margin + ((box.extra_margin_groups & bit) ? box.extra_margin : 0.0);
           // Broad phase: bounding spheres.

@@ -281,8 +281,9 @@ class Evaluator {
   std::vector<std::array<int, 2>> cluster_pairs_;
   std::vector<char> cluster_pair_near_;     // per cluster pair, at the sample
   std::vector<int> active_boxes_;           // the obstacles whose samples include the sample
-  std::vector<char> cluster_box_near_;      // per cluster × active obstacle, at the sample
   std::vector<Eigen::Vector3d> cluster_c_;  // per cluster, at the sample
+  std::vector<int> cluster_near_boxes_;     // per cluster: its near active obstacles (a), …
+  std::vector<int> cluster_near_count_;     // … and how many, at the sample
   std::vector<char> cluster_body_near_;     // per cluster × body box, at the sample
   std::vector<char> cluster_needed_;        // per cluster: near anything, at the sample
   std::vector<int> cluster_body_;           // per cluster: its moving body, or -1 (rigid)
