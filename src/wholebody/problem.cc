@@ -744,50 +744,52 @@ double Evaluator::Run(const Eigen::VectorXd& x, std::array<double, kTermCount>* 
         Eigen::Matrix<double, 1, 1> rv(residual);
         sink.Dense(term, k, rv, row);
       };
-      for (int s = 0; s < S; ++s) {
-        if (!Sink::kWantsInactive && !cluster_needed_[cluster_of_[s]]) {
-          s = clusters_[cluster_of_[s]].first + clusters_[cluster_of_[s]].count - 1;  // its last
-          continue;
-        }
-        const Sphere& sphere = P.spheres[s];
-        const Vector3d& c = sphere_c_[s];
-        const unsigned bit = 1u << sphere.group;
-        const char* near_body = cluster_body_near_.data() + cluster_of_[s] * body_boxes_.size();
-        // The active obstacles its cluster is near (all of them when every row is wanted).
-        const int* near_boxes = cluster_near_boxes_.data() + cluster_of_[s] * obstacles_.size();
-        const int near_count =
-            Sink::kWantsInactive ? static_cast<int>(A) : cluster_near_count_[cluster_of_[s]];
-        for (int q = 0; q < near_count; ++q) {
-          const std::size_t a = Sink::kWantsInactive ? static_cast<std::size_t>(q)
-                                                     : static_cast<std::size_t>(near_boxes[q]);
-          const BoxCache& box = obstacles_[active_boxes_[a]];
-          if (box.ignore_groups & bit) continue;
-          const double margin =
-              P.clearance_margin + ((box.extra_margin_groups & bit) ? box.extra_margin : 0.0);
-          // Broad phase: bounding spheres.
-          const double reach = box.bound + sphere.radius + margin;
-          if (!Sink::kWantsInactive && (c - box.center).squaredNorm() > reach * reach) continue;
-          Vector3d grad;
-          const double violation = margin - (box.Distance(c, &grad) - sphere.radius);
-          if (violation <= 0 && !Sink::kWantsInactive) continue;
-          emit(Term::kClearance, violation > 0 ? w.clearance * violation : 0.0,
-               -w.clearance * grad.transpose(), s, -1, false);
-        }
-        if (sphere.group == Problem::kGroupBody) continue;
-        if (!arm_moves_[s]) continue;  // fixed relative to the body boxes: a constant
-        const Vector3d c_B = R_WB.transpose() * (c - t_WB);  // the boxes are fixed in the base
-        for (std::size_t i = 0; i < body_boxes_.size(); ++i) {
-          const BoxCache& body = body_boxes_[i];
-          if (!Sink::kWantsInactive && !near_body[i]) continue;
-          if (body.ignore_groups & bit) continue;
-          const double reach = body.bound + sphere.radius + P.clearance_margin;
-          if (!Sink::kWantsInactive && (c_B - body.center).squaredNorm() > reach * reach) continue;
-          Vector3d grad_B;
-          const double violation =
-              P.clearance_margin - (body.Distance(c_B, &grad_B) - sphere.radius);
-          if (violation <= 0 && !Sink::kWantsInactive) continue;
-          emit(Term::kSelfClearance, violation > 0 ? w.self_clearance * violation : 0.0,
-               -w.self_clearance * (R_WB * grad_B).transpose(), s, -1, true);
+      const std::size_t clusters = clusters_.size(), boxes = obstacles_.size();
+      const std::size_t body_boxes = body_boxes_.size();
+      for (std::size_t cl = 0; cl < clusters; ++cl) {
+        if (!Sink::kWantsInactive && !cluster_needed_[cl]) continue;
+        const char* near_body = cluster_body_near_.data() + cl * body_boxes;
+        // The active obstacles the cluster is near (all of them when every row is wanted).
+        const int* near_boxes = cluster_near_boxes_.data() + cl * boxes;
+        const int near_count = Sink::kWantsInactive ? static_cast<int>(A) : cluster_near_count_[cl];
+        const int s_end = clusters_[cl].first + clusters_[cl].count;
+        for (int s = clusters_[cl].first; s < s_end; ++s) {
+          const Sphere& sphere = P.spheres[s];
+          const Vector3d& c = sphere_c_[s];
+          const unsigned bit = 1u << sphere.group;
+          for (int q = 0; q < near_count; ++q) {
+            const std::size_t a = Sink::kWantsInactive ? static_cast<std::size_t>(q)
+                                                       : static_cast<std::size_t>(near_boxes[q]);
+            const BoxCache& box = obstacles_[active_boxes_[a]];
+            if (box.ignore_groups & bit) continue;
+            const double margin =
+                P.clearance_margin + ((box.extra_margin_groups & bit) ? box.extra_margin : 0.0);
+            // Broad phase: bounding spheres.
+            const double reach = box.bound + sphere.radius + margin;
+            if (!Sink::kWantsInactive && (c - box.center).squaredNorm() > reach * reach) continue;
+            Vector3d grad;
+            const double violation = margin - (box.Distance(c, &grad) - sphere.radius);
+            if (violation <= 0 && !Sink::kWantsInactive) continue;
+            emit(Term::kClearance, violation > 0 ? w.clearance * violation : 0.0,
+                 -w.clearance * grad.transpose(), s, -1, false);
+          }
+          if (sphere.group == Problem::kGroupBody) continue;
+          if (!arm_moves_[s]) continue;  // fixed relative to the body boxes: a constant
+          const Vector3d c_B = R_WB.transpose() * (c - t_WB);  // the boxes are fixed in the base
+          for (std::size_t i = 0; i < body_boxes; ++i) {
+            const BoxCache& body = body_boxes_[i];
+            if (!Sink::kWantsInactive && !near_body[i]) continue;
+            if (body.ignore_groups & bit) continue;
+            const double reach = body.bound + sphere.radius + P.clearance_margin;
+            if (!Sink::kWantsInactive && (c_B - body.center).squaredNorm() > reach * reach)
+              continue;
+            Vector3d grad_B;
+            const double violation =
+                P.clearance_margin - (body.Distance(c_B, &grad_B) - sphere.radius);
+            if (violation <= 0 && !Sink::kWantsInactive) continue;
+            emit(Term::kSelfClearance, violation > 0 ? w.self_clearance * violation : 0.0,
+                 -w.self_clearance * (R_WB * grad_B).transpose(), s, -1, true);
+          }
         }
       }
       for (const PairRun& run : pair_runs_) {
