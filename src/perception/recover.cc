@@ -816,18 +816,16 @@ std::optional<Vector3d> HoldDirection(const Pose& pose, const std::vector<Vector
 // the object and lifted it at once (none of those touches has hand points near it), the lift's
 // first frames, at the rest's rotation. None when neither rest has kMinRestingFrames chosen
 // frames followed by a touched frame with a hold direction (HoldDirection).
-struct HoldReference {
-  Vector3d direction = Vector3d::Zero();
-  int frames = 0;
-};
-std::optional<HoldReference> FindHoldReference(
-    const std::vector<std::vector<Candidate>>& candidates, const std::vector<int>& chosen,
-    const std::vector<bool>& touched, const std::vector<std::vector<Vector3d>>& hand) {
+// Fills the hold's direction and reference frames.
+std::optional<HandHold> FindHoldReference(const std::vector<std::vector<Candidate>>& candidates,
+                                          const std::vector<int>& chosen,
+                                          const std::vector<bool>& touched,
+                                          const std::vector<std::vector<Vector3d>>& hand) {
   const std::size_t n = candidates.size();
   auto pose_of = [&](std::size_t k) -> const Pose& {
     return candidates[k][static_cast<std::size_t>(chosen[k])].pose;
   };
-  auto from_rest = [&](bool forward) -> std::optional<HoldReference> {
+  auto from_rest = [&](bool forward) -> std::optional<HandHold> {
     auto frame = [&](std::size_t i) { return forward ? i : n - 1 - i; };
     std::size_t i = 0;
     std::vector<std::size_t> rest;
@@ -890,9 +888,12 @@ std::optional<HoldReference> FindHoldReference(
       }
     }
     if (used == 0 || sum.norm() < 1e-9) return std::nullopt;
-    return HoldReference{sum.normalized(), used};
+    HandHold hold;
+    hold.direction = sum.normalized();
+    hold.reference_frames = used;
+    return hold;
   };
-  if (std::optional<HoldReference> r = from_rest(true)) return r;
+  if (std::optional<HandHold> r = from_rest(true)) return r;
   return from_rest(false);
 }
 
@@ -1739,17 +1740,15 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
     // A box held by a hand: the candidates the hand's hold disagrees with cost more, and the
     // path is chosen again (step 7).
     if (is_box) {
-      if (const std::optional<HoldReference> ref =
+      if (std::optional<HandHold> found =
               FindHoldReference(frame_candidates, chosen, in_contact, hand_points)) {
-        HandHold hold;
-        hold.direction = ref->direction;
-        hold.reference_frames = ref->frames;
+        HandHold& hold = *found;
         for (std::size_t k = 0; k < frames.size(); ++k) {
           bool checked = false;
           for (Candidate& c : frame_candidates[k]) {
             const std::optional<Vector3d> d = HoldDirection(c.pose, hand_points[k]);
             if (!d) continue;
-            c.hold = HoldCost(HoldTurn(*d, ref->direction));
+            c.hold = HoldCost(HoldTurn(*d, hold.direction));
             checked = true;
           }
           hold.frames_checked += checked ? 1 : 0;

@@ -265,6 +265,10 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
   };
   const std::size_t B = bodies.size(), NB = P.body_boxes.size();
   std::vector<char> needed(B), body_near_body(B * NB);
+  std::vector<char> against_body(B, 0);  // a body with spheres checked against the body boxes
+  for (std::size_t s = 0; s < P.spheres.size(); ++s) {
+    if (P.spheres[s].group != Problem::kGroupBody) against_body[body_of[s]] = 1;
+  }
   // Fixed samples (the measured start) are what they are: only the planned ones count.
   for (int k = std::max(first_sample, P.fixed_prefix); k < P.K(); ++k) {
     model.Poses(bodies, z[k], X_bodies.data());
@@ -282,7 +286,7 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
       body_mean[b] = X_bodies[b] * clusters[b].mean;
       bool near_any = false;
       const Vector3d mean_B = X_BW * body_mean[b];
-      for (std::size_t i = 0; i < NB; ++i) {
+      for (std::size_t i = 0; i < NB && against_body[b]; ++i) {
         const bool near = (mean_B - P.body_boxes[i].pose.translation()).norm() <=
                           body_bound[i] + clusters[b].radius + 1e-9;
         body_near_body[b * NB + i] = near;

@@ -212,6 +212,15 @@ void ExpectWithinBounds(const perception::TrackErrors& e, std::size_t frames, do
   EXPECT_EQ(e.observability_mismatches, 0);
 }
 
+// An eraser's recovery (a box: its orientation up to the half turns) within the bounds.
+void ExpectEraserWithinBounds(const Recovered& rec, const char* what) {
+  const perception::TrackErrors e =
+      perception::CompareTracks(rec.recovery.track, rec.truth, /*symmetric_box=*/true);
+  std::printf("%s: %d measured frames of %zu, position RMSE %.1f mm, orientation RMSE %.2f deg\n",
+              what, e.frames, rec.frames, 1e3 * e.position_rmse, e.orientation_rmse_deg);
+  ExpectWithinBounds(e, rec.frames, e.orientation_rmse_deg);
+}
+
 // Returns the recovered track.
 perception::ObjectTrack CheckRecovery(const std::string& task, std::uint64_t seed,
                                       const std::string& object, const std::string& entity,
@@ -354,13 +363,7 @@ TEST(DemoRecordingSlowTest, RecoveredEraserTrackWithinOneCentimetreAndFiveDegree
   const Recovered rec = RecordAndRecover("wiping", 5, "eraser_0", 30);
   const perception::Recovery& r = rec.recovery;
   const perception::ObjectTrack& truth = rec.truth;
-  const perception::TrackErrors e =
-      perception::CompareTracks(r.track, truth, /*symmetric_box=*/true);
-  std::printf(
-      "wiping seed 5: %d measured frames of %zu, position RMSE %.1f mm, orientation RMSE "
-      "%.2f deg\n",
-      e.frames, rec.frames, 1e3 * e.position_rmse, e.orientation_rmse_deg);
-  ExpectWithinBounds(e, rec.frames, e.orientation_rmse_deg);
+  ExpectEraserWithinBounds(rec, "wiping seed 5");
   // The hand's hold (docs/perception.md, step 7): measured in its touches before the lift (the
   // grip record-demo gives it is from above, the palm on the eraser's back), and it weighed the
   // fits of the frames it touches.
@@ -420,13 +423,7 @@ namespace {
 TEST(DemoRecordingSlowTest, WithExactDepthTheEraserAtRestIsFound) {
   const Recovered rec = RecordAndRecover("wiping", 3, "eraser_0", 15, /*true_disparity=*/true);
   const perception::Recovery& r = rec.recovery;
-  const perception::TrackErrors e =
-      perception::CompareTracks(r.track, rec.truth, /*symmetric_box=*/true);
-  std::printf(
-      "wiping seed 3, exact depth: %d measured frames of %zu, position RMSE %.1f mm, "
-      "orientation RMSE %.2f deg\n",
-      e.frames, rec.frames, 1e3 * e.position_rmse, e.orientation_rmse_deg);
-  ExpectWithinBounds(e, rec.frames, e.orientation_rmse_deg);
+  ExpectEraserWithinBounds(rec, "wiping seed 3, exact depth");
   ASSERT_FALSE(r.resting.empty());
   EXPECT_EQ(r.resting.front().support, "table_0");
   EXPECT_EQ(r.resting.front().begin, 0.0);
