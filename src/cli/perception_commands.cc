@@ -170,6 +170,7 @@ void AddRecover(CLI::App& app) {
     bool built_in = false;
     double depth_step = perception::RecoverOptions{}.depth_step;
     bool no_resting = false;
+    bool no_backward = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("DIR", o->dir, "Demonstration folder")->required();
@@ -195,6 +196,8 @@ void AddRecover(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--no-resting", o->no_resting,
                 "Fit every frame on its own (no pooled pose while the object rests)");
+  cmd->add_flag("--no-backward-pass", o->no_backward,
+                "Fit the frames forward only (no second pass from the last frame back)");
   cmd->callback([o] {
     const perception::Demonstration demo = perception::OpenDemonstration(o->dir);
     perception::RecoverOptions options;
@@ -210,6 +213,7 @@ void AddRecover(CLI::App& app) {
     options.use_imported_disparity = !o->built_in;
     options.depth_step = o->depth_step;
     options.resting_contact = !o->no_resting;
+    options.backward_pass = !o->no_backward;
     const perception::Recovery r = perception::Recover(demo, options);
     perception::SaveTrack(o->out, r.track);
     int measured = 0;
@@ -242,6 +246,18 @@ void AddRecover(CLI::App& app) {
           "as it was picked up); it weighed the fits of %d frames and changed %d\n",
           d.x(), d.y(), d.z(), r.hold->reference_frames, r.hold->frames_checked,
           r.hold->frames_changed);
+    }
+    if (r.backward.frames_fitted > 0) {
+      std::printf(
+          "  backward pass: %d frames fitted from the frame after them, %d fits new, %d of those "
+          "chosen\n",
+          r.backward.frames_fitted, r.backward.added, r.backward.chosen);
+    }
+    if (r.pressed.flush > 0) {
+      std::printf(
+          "  pressed on a plate: %d frames turned flush, %d of them onto the contact face (and %d "
+          "frames beside them by the same turn)\n",
+          r.pressed.flush, r.pressed.contact_turned, r.pressed.carried);
     }
     if (r.transport) {
       std::printf("  rigid transport %.2f-%.2f s\n", r.transport->first, r.transport->second);

@@ -667,8 +667,9 @@ double Turn(const ObjectShape& s, const Matrix3d& A, const Matrix3d& B) {
 // One frame's accepted fit, for the track-level choice.
 struct Candidate {
   Pose pose;
-  double cost = 0;  // the fit's data cost (points and outline)
-  double hold = 0;  // [robust units] its disagreement with the hand's hold (HoldCost)
+  double cost = 0;        // the fit's data cost (points and outline)
+  double hold = 0;        // [robust units] its disagreement with the hand's hold (HoldCost)
+  bool backward = false;  // from the backward pass (FitBackward)
 };
 
 // The track-level choice among the frames' candidates: the path through at most one candidate
@@ -853,7 +854,10 @@ std::optional<HandHold> FindHoldReference(const std::vector<std::vector<Candidat
     auto moved = [&](std::size_t k) {
       return (pose_of(k).centre - at_rest.centre).norm() >= kMovedDistance;
     };
-    std::vector<std::size_t> still, lifting;  // the lift: the three moved frames
+    // The lift's frames: the three that moved, and the chosen touched frames after them, up to
+    // kHoldReferenceFrames in all (the fits of an object under the hand that comes down on it
+    // may slide along it before it moves: the hand's points near it come later).
+    std::vector<std::size_t> still, lifting;
     for (int run = 0; i < n && run < 3; ++i) {
       const std::size_t k = frame(i);
       if (candidates[k].empty() && hand[k].empty()) continue;  // nothing seen
@@ -867,9 +871,16 @@ std::optional<HandHold> FindHoldReference(const std::vector<std::vector<Candidat
         lifting.push_back(k);
       }
     }
+    const bool lift_found = lifting.size() == 3;
+    for (; lift_found && i < n && touched[frame(i)] &&
+           static_cast<int>(lifting.size()) < kHoldReferenceFrames;
+         ++i) {
+      if (chosen[frame(i)] >= 0) lifting.push_back(frame(i));
+    }
     // The last touches before the lift: the hand holds it then as it will while carrying it.
     // When the hand came down onto it and lifted it at once (its points near the object only
-    // once it moved), the lift's: the object still turned as it rested, where the fit puts it.
+    // once it moved, or in fewer than kMinRestingFrames touches before), the lift's complete
+    // them: the object still turned as it rested, where the fit puts it.
     Vector3d sum = Vector3d::Zero();
     int used = 0;
     for (std::size_t m = still.size(); m-- > 0 && used < kHoldReferenceFrames;) {
@@ -878,8 +889,7 @@ std::optional<HandHold> FindHoldReference(const std::vector<std::vector<Candidat
         ++used;
       }
     }
-    const int still_used = used;
-    for (std::size_t m = 0; m < lifting.size() && still_used == 0; ++m) {
+    for (std::size_t m = 0; m < lifting.size() && used < kMinRestingFrames; ++m) {
       Pose lifted = at_rest;
       lifted.centre = pose_of(lifting[m]).centre;
       if (const std::optional<Vector3d> d = HoldDirection(lifted, hand[lifting[m]])) {
@@ -1448,7 +1458,195 @@ std::optional<Pose> FlushOnPlate(const ObjectShape& s, const Pose& p,
   return std::nullopt;
 }
 
+// --- one frame's evidence, and the fits to it
+
+// What a frame's fits are measured and checked against, kept for the backward pass: the points
+// (subsampled for the fit), the outline's terms, the depth around the mask and its near masks
+// (the masks themselves are not kept: view.mask and view.hand are null once stored).
+struct FrameEvidence {
+  std::size_t k = 0;  // index in the demonstration's frames
+  double t = 0;
+  std::vector<Vector3d> fit_points;
+  int points = 0;  // with depth, before subsampling
+  Vector3d camera = Vector3d::Zero();
+  View view;
+  Outline outline;
+};
+
+// What every frame's fits share within one recovery.
+struct FitSetup {
+  const RecoverOptions& o;
+  const std::vector<Solid>& solids;
+  const std::vector<Vector3d>& samples;          // surface samples (the silhouette check)
+  const std::vector<Vector3d>& outline_samples;  // outline samples (the outline, the solids)
+  const StereoCalibration& cal;
+};
+
+// A fit's rotation prior: the rotation it is pulled toward, and its scale [rad].
+struct RotationPrior {
+  Matrix3d R;
+  double scale = 0;
+};
+
+// The last accepted rotation is a prior for up to a second, weaker as the gap grows; a fit is
+// warm-started from it (besides any cold starts) when it is younger than kWarmStartGap.
+constexpr double kPriorGap = 1.0, kWarmStartGap = 0.25;  // [s]
+std::optional<RotationPrior> PriorAfter(const std::optional<Pose>& last, double gap) {
+  if (!last || gap >= kPriorGap) return std::nullopt;
+  return RotationPrior{last->R, kPriorTurn + kPriorTurnRate * gap};
+}
+
+ShapeFit MakeFit(const FitSetup& s, const FrameEvidence& e, const std::vector<Vector3d>& points,
+                 const std::optional<RotationPrior>& prior) {
+  ShapeFit fit(s.o.shape, points);
+  fit.SetOutline(&e.outline);
+  if (!s.solids.empty()) fit.SetSolids(&s.solids, &s.outline_samples);
+  if (prior) fit.SetRotationPrior(prior->R, prior->scale);
+  return fit;
+}
+
+// `initial` (a fit by `fit`) fitted again to its inliers alone (boundary pixels of mixed depth
+// pull even a robust fit), then the frame's checks; `why` is left empty when the fit is
+// accepted, else says why not.
+FitResult Refine(const FitSetup& s, const FrameEvidence& e, const ShapeFit& fit,
+                 const FitResult& initial, const std::optional<RotationPrior>& prior,
+                 std::string* why) {
+  const RecoverOptions& o = s.o;
+  FitResult refined = initial;
+  const std::vector<Vector3d> inliers = fit.Inliers(initial.pose);
+  if (static_cast<int>(inliers.size()) >= o.min_points) {
+    refined = MakeFit(s, e, inliers, prior).Run(initial.pose);
+  }
+  const double contradicted = SilhouetteContradiction(s.samples, refined.pose, e.view, s.cal);
+  const double seen =
+      double(e.points) / ExpectedPixels(o.shape, refined.pose.centre, e.camera, s.cal);
+  // Inliers before the refit too (the refit sees its inliers only): a pose the outline holds
+  // where the points do not lie on its surface is ambiguous.
+  const double inlier_fraction = std::min(refined.inlier_fraction, initial.inlier_fraction);
+  if (inlier_fraction < kMinInlierFraction || refined.rms > o.max_fit_rms) {
+    *why = core::Format("poor shape fit (rms %.1f mm, %.0f %% inliers)", 1e3 * refined.rms,
+                        100 * inlier_fraction);
+  } else if (contradicted > kMaxContradiction) {
+    *why = core::Format(
+        "the fitted shape would hide background the camera sees (%.0f %% of its outline)",
+        100 * contradicted);
+  } else if (seen < o.min_visible_fraction) {
+    *why = core::Format("mostly hidden (%.0f %% of its outline has depth)", 100 * seen);
+  }
+  return refined;
+}
+
+// Whether `p` differs from each of `kept` by 5 mm or 0.1 rad (up to the shape's symmetries).
+bool Distinct(const ObjectShape& shape, const std::vector<Candidate>& kept, const Pose& p) {
+  for (const Candidate& c : kept) {
+    if ((c.pose.centre - p.centre).norm() < 0.005 && Turn(shape, c.pose.R, p.R) < 0.1) return false;
+  }
+  return true;
+}
+
+// The backward pass (docs/perception.md, step 7): the frames fitted again, the last first, each
+// warm-started from the next frame's backward estimate with the same rotation prior as the
+// forward pass. Where the object turns fast under a hand, the prior holds the forward fits
+// behind the turn (up to tens of degrees: each frame pulled toward a last estimate that lags
+// already); the backward fits lag the other way, from where the turn ends. A backward fit that
+// passes the frame's checks and differs from its forward fits is one more candidate for the
+// path. Each chain starts where the forward pass has a fit and no backward estimate younger than
+// kWarmStartGap is at hand (the forward pass's cold starts are not repeated).
+BackwardPass FitBackward(const FitSetup& s, const std::vector<FrameEvidence>& evidence,
+                         std::vector<std::vector<Candidate>>* candidates) {
+  BackwardPass pass;
+  std::optional<Pose> next;
+  double next_t = 0;
+  for (auto it = evidence.rbegin(); it != evidence.rend(); ++it) {
+    const FrameEvidence& e = *it;
+    std::vector<Candidate>& kept = (*candidates)[e.k];
+    const double gap = next_t - e.t;
+    if (!next || gap >= kWarmStartGap) {
+      if (!kept.empty()) {
+        next = kept.front().pose;
+        next_t = e.t;
+      }
+      continue;
+    }
+    const std::optional<RotationPrior> prior = PriorAfter(next, gap);
+    const ShapeFit fit = MakeFit(s, e, e.fit_points, prior);
+    const FitResult initial = fit.Run(*next);
+    if (SilhouetteContradiction(s.samples, initial.pose, e.view, s.cal) > kMaxContradiction)
+      continue;
+    std::string why;
+    const FitResult refined = Refine(s, e, fit, initial, prior, &why);
+    if (!why.empty()) continue;
+    ++pass.frames_fitted;
+    next = refined.pose;
+    next_t = e.t;
+    if (!kept.empty() && Distinct(s.o.shape, kept, refined.pose)) {
+      kept.push_back({refined.pose, refined.data_cost, 0.0, /*backward=*/true});
+      ++pass.added;
+    }
+  }
+  return pass;
+}
+
 }  // namespace
+
+// (declared in recover.h) Every measured frame of a box turned flush on a plate it is pressed on
+// (FlushOnPlate). Where
+// that turned the contact face onto the plate, the fit had another face there: under the hand
+// the eraser's fits roll a quarter turn about its long axis, and the fits of the frames just
+// before and after it, on its way to the board and away, followed the same rolled fit (the
+// path keeps a run of fits that agree) while they are not yet on the plate. So the same turn,
+// in the object's frame, goes on to the measured frames next to it, in either direction, for as
+// long as each follows the one before it (within kCarryGap and kCarryTurn) and was not itself
+// on a plate.
+PressedOnPlate PressOnPlates(const ObjectShape& shape, const std::vector<TrackEntity>& entities,
+                             std::vector<TrackFrame>& frames) {
+  constexpr double kCarryGap = 0.25;   // [s]
+  constexpr double kCarryTurn = 0.35;  // [rad]
+  PressedOnPlate pressed;
+  const std::size_t n = frames.size();
+  std::vector<bool> on_plate(n, false);
+  std::vector<Matrix3d> fitted(n, Matrix3d::Identity());  // the rotations before any turn
+  std::vector<std::pair<std::size_t, Matrix3d>> turned;   // frame, turn in the object's frame
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!frames[k].measured || !frames[k].orientation) continue;
+    Pose p;
+    p.centre = frames[k].position;
+    p.R = frames[k].orientation->toRotationMatrix();
+    fitted[k] = p.R;
+    const std::optional<Pose> flush = FlushOnPlate(shape, p, entities);
+    if (!flush) continue;
+    on_plate[k] = true;
+    ++pressed.flush;
+    // A flush turn is at most kFlushTilt; one onto the contact face is a quarter turn or more.
+    if (SymmetricAngle(flush->R, p.R) > M_PI / 4) {
+      turned.emplace_back(k, p.R.transpose() * flush->R);
+      ++pressed.contact_turned;
+    }
+    frames[k].position = flush->centre;
+    frames[k].orientation = Eigen::Quaterniond(flush->R).normalized();
+  }
+  std::vector<bool> carried(n, false);
+  for (const auto& [from, turn] : turned) {
+    for (const int step : {-1, 1}) {
+      Matrix3d previous = fitted[from];
+      double previous_t = frames[from].t;
+      for (std::size_t j = from + step; j < n; j += step) {  // wraps past 0 to >= n
+        TrackFrame& f = frames[j];
+        if (!f.measured || !f.orientation) continue;
+        if (on_plate[j] || carried[j] || std::abs(f.t - previous_t) > kCarryGap) break;
+        // The box's symmetric rotation nearest the one before it: the turn is in that frame.
+        const Matrix3d R = NearestSymmetric(fitted[j], previous);
+        if (SymmetricAngle(R, previous) > kCarryTurn) break;
+        f.orientation = Eigen::Quaterniond(R * turn).normalized();
+        carried[j] = true;
+        ++pressed.carried;
+        previous = R;
+        previous_t = f.t;
+      }
+    }
+  }
+  return pressed;
+}
 
 Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   CheckStereoOptions(o.stereo);
@@ -1550,6 +1748,8 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   bool any_mask = false;
   const std::vector<Vector3d> samples = SurfaceSamples(o.shape);
   const std::vector<Vector3d> outline_samples = OutlineSamples(o.shape);
+  const FitSetup setup{o, solids, samples, outline_samples, cal};
+  std::vector<FrameEvidence> evidence;  // of the frames fitted, for the backward pass
   for (std::size_t k = 0; k < demo.frames.size(); ++k) {
     const int frame = demo.frames[k];
     const CameraPose& pose = demo.poses[k];
@@ -1586,9 +1786,13 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
     std::vector<Vector3d> held;
     if (report.why_not.empty()) {
       const Vector3d camera = pose.X_WC.translation();
+      FrameEvidence ev;
+      ev.k = k;
+      ev.t = pose.t;
+      ev.camera = camera;
       // Depth over the mask's box grown by half its size: the object's points, and the
       // surroundings a fitted silhouette is checked against.
-      View view;
+      View& view = ev.view;
       view.mask = &raw_mask;
       view.hand = &hand;
       view.X_CW = pose.X_WC.Inverse();
@@ -1618,13 +1822,12 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
       if (report.points < o.min_points) {
         report.why_not = core::Format("%d points with depth", report.points);
       } else {
-        const std::vector<Vector3d> fit_points = Subsample(points, o.max_fit_points);
-        ShapeFit fit(o.shape, fit_points);
-        // The last accepted rotation is a prior for up to a second, weaker as the gap grows.
+        ev.fit_points = Subsample(points, o.max_fit_points);
+        ev.points = report.points;
+        const std::vector<Vector3d>& fit_points = ev.fit_points;
         const double gap = pose.t - last_t;
-        const bool recent = last && gap < 0.25;
-        const double prior_turn = kPriorTurn + kPriorTurnRate * gap;
-        if (last && gap < 1.0) fit.SetRotationPrior(last->R, prior_turn);
+        const bool recent = last && gap < kWarmStartGap;
+        const std::optional<RotationPrior> prior = PriorAfter(last, gap);
         // From the previous estimate when it is recent (for a ring or a cup also shifted by its
         // wall toward and away from the camera: a warm start can sit in the close-fitting
         // minimum one wall off, and a fast turn, a pour, takes it there), and always from cold
@@ -1633,9 +1836,8 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
         // its 4 cm side; a cylinder held with only its top band seen leans; docs/perception.md,
         // step 4). Of the fits whose silhouette the surroundings allow, the lowest robust cost
         // wins.
-        Outline outline = MakeOutline(outline_samples, view, raw_mask, hand, points, cal);
-        fit.SetOutline(&outline);
-        if (!solids.empty()) fit.SetSolids(&solids, &outline_samples);
+        ev.outline = MakeOutline(outline_samples, view, raw_mask, hand, points, cal);
+        const ShapeFit fit = MakeFit(setup, ev, fit_points, prior);
         std::vector<FitResult> fits;
         if (recent) {
           fits.push_back(fit.Run(*last));
@@ -1659,38 +1861,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
             chosen = i;
           }
         }
-        // Refit to the inliers alone (boundary pixels of mixed depth pull even a robust fit),
-        // then the checks; empty `why` when the fit is accepted.
-        auto Refine = [&](const FitResult& initial, std::string* why) {
-          FitResult refined = initial;
-          const std::vector<Vector3d> inliers = fit.Inliers(initial.pose);
-          if (static_cast<int>(inliers.size()) >= o.min_points) {
-            ShapeFit refit(o.shape, inliers);
-            refit.SetOutline(&outline);
-            if (!solids.empty()) refit.SetSolids(&solids, &outline_samples);
-            if (last && gap < 1.0) refit.SetRotationPrior(last->R, prior_turn);
-            refined = refit.Run(initial.pose);
-          }
-          const double contradicted = SilhouetteContradiction(samples, refined.pose, view, cal);
-          const double seen =
-              double(report.points) / ExpectedPixels(o.shape, refined.pose.centre, camera, cal);
-          // Inliers before the refit too (the refit sees its inliers only): a pose the outline
-          // holds where the points do not lie on its surface is ambiguous.
-          const double inlier_fraction = std::min(refined.inlier_fraction, initial.inlier_fraction);
-          if (inlier_fraction < kMinInlierFraction || refined.rms > o.max_fit_rms) {
-            *why = core::Format("poor shape fit (rms %.1f mm, %.0f %% inliers)", 1e3 * refined.rms,
-                                100 * inlier_fraction);
-          } else if (contradicted > kMaxContradiction) {
-            *why = core::Format(
-                "the fitted shape would hide background the camera sees (%.0f %% of its "
-                "outline)",
-                100 * contradicted);
-          } else if (seen < o.min_visible_fraction) {
-            *why = core::Format("mostly hidden (%.0f %% of its outline has depth)", 100 * seen);
-          }
-          return refined;
-        };
-        const FitResult best = Refine(fits[chosen], &report.why_not);
+        const FitResult best = Refine(setup, ev, fit, fits[chosen], prior, &report.why_not);
         report.fit_rms = best.rms;
         if (report.why_not.empty()) {
           // The frame's candidates for the track-level choice below: the best fit and up to
@@ -1700,20 +1871,13 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
           std::iota(order.begin(), order.end(), std::size_t{0});
           std::sort(order.begin(), order.end(),
                     [&](std::size_t a, std::size_t b) { return fits[a].cost < fits[b].cost; });
-          auto distinct = [&](const Pose& p) {
-            for (const Candidate& c : candidates) {
-              if ((c.pose.centre - p.centre).norm() < 0.005 && Turn(o.shape, c.pose.R, p.R) < 0.1)
-                return false;
-            }
-            return true;
-          };
           for (const std::size_t i : order) {
             if (candidates.size() > kAlternatives) break;
             if (i == chosen || contradiction[i] > kMaxContradiction) continue;
-            if (!distinct(fits[i].pose)) continue;
+            if (!Distinct(o.shape, candidates, fits[i].pose)) continue;
             std::string why;
-            const FitResult alternative = Refine(fits[i], &why);
-            if (why.empty() && distinct(alternative.pose))
+            const FitResult alternative = Refine(setup, ev, fit, fits[i], prior, &why);
+            if (why.empty() && Distinct(o.shape, candidates, alternative.pose))
               candidates.push_back({alternative.pose, alternative.data_cost});
           }
           const Pose& p = best.pose;
@@ -1721,6 +1885,10 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
           if (Z > 0) last_disparity = cal.fx * cal.baseline / Z;
           last = p;
           last_t = pose.t;
+        }
+        if (o.backward_pass) {
+          view.mask = view.hand = nullptr;  // the frame's masks are not kept
+          evidence.push_back(std::move(ev));
         }
       }
     }
@@ -1731,6 +1899,10 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   }
   SAKI_THROW_UNLESS(
       any_mask, (demo.dir / "masks" / o.object_id).string() + ": no frame has a non-empty mask");
+  // --- the backward pass: more candidates, from the frames after each one
+  if (o.backward_pass) out.backward = FitBackward(setup, evidence, &frame_candidates);
+  evidence.clear();
+  evidence.shrink_to_fit();
   // --- the track-level choice among each frame's candidates (ConsistentPath)
   std::vector<Pose> chosen_pose(frames.size());
   {
@@ -1767,7 +1939,9 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
         out.frames[k].why_not = "off the track's most consistent path";
         continue;
       }
-      const Pose& p = frame_candidates[k][static_cast<std::size_t>(chosen[k])].pose;
+      const Candidate& c = frame_candidates[k][static_cast<std::size_t>(chosen[k])];
+      out.backward.chosen += c.backward ? 1 : 0;
+      const Pose& p = c.pose;
       chosen_pose[k] = p;
       TrackFrame& tf = frames[k];
       if (o.shape.kind == ObjectShape::Kind::kCylinder) {
@@ -2012,16 +2186,7 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   // the contact's ends): a pressed eraser's fits lean 3-7 degrees out of the board's plane
   // (mostly under the hand), the board as a solid made it worse
   if (o.flush_on_plates) {
-    for (std::size_t k = 0; k < frames.size(); ++k) {
-      if (!frames[k].measured || !frames[k].orientation) continue;
-      Pose p;
-      p.centre = frames[k].position;
-      p.R = frames[k].orientation->toRotationMatrix();
-      if (const std::optional<Pose> flush = FlushOnPlate(o.shape, p, entities)) {
-        frames[k].position = flush->centre;
-        frames[k].orientation = Eigen::Quaterniond(flush->R).normalized();
-      }
-    }
+    out.pressed = PressOnPlates(o.shape, entities, frames);
   }
   // --- rotation: continuous through the track (a cylinder's axis sign and a box's symmetric
   // turns are not observable), starting upright

@@ -42,6 +42,10 @@ struct RecoverOptions {
   /// Static entities to register (masks/<id>/); empty: every masks/ folder but the object's.
   std::vector<std::string> entity_ids;
   bool use_imported_disparity = true;  ///< use disparity/ when the folder has it
+  /// After the frame-by-frame pass, every frame is fitted once more from the next frame's
+  /// estimate, last frame first, and a fit that differs from the frame's others joins them for
+  /// the track's path (docs/perception.md, step 7). false: the forward pass alone.
+  bool backward_pass = true;
   /// After the first measured frame the built-in stereo searches 64 disparities around the
   /// object's last disparity instead of the whole range (false: always the whole range)
   bool adaptive_search = true;
@@ -77,7 +81,9 @@ struct RecoverOptions {
   bool resting_contact = true;
   /// A box whose face turned most toward a plate entity (a board on a wall) lies within 1 cm of
   /// its surface and within 0.35 rad of parallel to it is pressed on it: turned flush, its face
-  /// on the surface (docs/perception.md, step 9). false: left as fitted.
+  /// on the surface (docs/perception.md, step 9); when that turns another face than the box's
+  /// contact face onto the plate, the turn is carried to the measured frames next to it that
+  /// followed the same fit. false: left as fitted.
   bool flush_on_plates = true;
 };
 
@@ -131,6 +137,22 @@ struct HandHold {
   int frames_changed = 0;                               ///< frames whose chosen fit it changed
 };
 
+/// The backward pass (RecoverOptions::backward_pass, docs/perception.md step 7): the frames
+/// fitted again from the next frame's estimate, last frame first.
+struct BackwardPass {
+  int frames_fitted = 0;  ///< frames whose backward fit passed the frame's checks
+  int added = 0;          ///< of those, fits distinct from the frame's forward ones: candidates
+  int chosen = 0;         ///< of those, chosen by the track's path
+};
+
+/// Pressed on a plate (RecoverOptions::flush_on_plates, docs/perception.md step 9).
+struct PressedOnPlate {
+  int flush = 0;           ///< measured frames turned flush on a plate
+  int contact_turned = 0;  ///< of those, turned onto the contact face (another face was on it)
+  int carried = 0;  ///< measured frames next to those, turned by the same turn in the object's
+                    ///< frame (their fits followed the one turned; they were not on the plate)
+};
+
 struct Recovery {
   ObjectTrack track;
   std::vector<FrameReport> frames;
@@ -140,7 +162,9 @@ struct Recovery {
   std::optional<std::pair<double, double>> transport;
   std::vector<RestingSpan> resting;  ///< before the pick-up and after the release, when found
   std::optional<HandHold> hold;      ///< a box's, when the hand's masks let it be measured
-  double read_seconds = 0;           ///< wall time waiting for image files to decode
+  BackwardPass backward;
+  PressedOnPlate pressed;
+  double read_seconds = 0;   ///< wall time waiting for image files to decode
   double depth_seconds = 0;  ///< wall time in stereo matching (or reading imported disparity)
   double fit_seconds = 0;    ///< wall time in everything else (masks, clouds, fits, entities)
 };
@@ -165,6 +189,15 @@ core::SE3 FitShape(const ObjectShape& shape, const std::vector<Eigen::Vector3d>&
 /// object in frame k. Throws saki::Error when the sizes do not match. Exposed for tests.
 SetDown SetDownOntoRest(std::vector<TrackFrame>& frames, const std::vector<bool>& touched,
                         std::size_t rest_first);
+
+/// Turns the measured frames of a box pressed on a plate entity (a board on a wall) flush on it
+/// (RecoverOptions::flush_on_plates, docs/perception.md step 9); where that turns the shape's
+/// contact face onto the plate (the fit had another face there), the same turn in the object's
+/// frame goes on to the measured frames beside it, either way, while each follows the one before
+/// it (within 0.25 s and 0.35 rad, up to the box's half turns) and is not on a plate itself.
+/// Nothing for a cylinder. Exposed for tests.
+PressedOnPlate PressOnPlates(const ObjectShape& shape, const std::vector<TrackEntity>& entities,
+                             std::vector<TrackFrame>& frames);
 
 /// Errors of a recovered track against a ground-truth track of the same recording, over frames
 /// present in both (matched by time within 1 ms) that the recovery measured.

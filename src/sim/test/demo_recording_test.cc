@@ -373,6 +373,13 @@ TEST(DemoRecordingSlowTest, RecoveredEraserTrackWithinOneCentimetreAndFiveDegree
               r.hold->reference_frames, r.hold->frames_checked, r.hold->frames_changed);
   EXPECT_GE(r.hold->reference_frames, 3);
   EXPECT_GE(r.hold->frames_checked, static_cast<int>(0.2 * rec.frames));
+  // The backward pass (step 7) fitted most frames again from the frame after them; each fit it
+  // added is a candidate the path may or may not choose.
+  std::printf("  backward pass: %d fitted, %d added, %d chosen\n", r.backward.frames_fitted,
+              r.backward.added, r.backward.chosen);
+  EXPECT_GE(r.backward.frames_fitted, static_cast<int>(0.3 * rec.frames));
+  EXPECT_LE(r.backward.chosen, r.backward.added);
+  EXPECT_LE(r.backward.added, r.backward.frames_fitted);
   for (const perception::TrackFrame& f : r.track.frames) {
     EXPECT_EQ(f.measured, f.rotation == perception::RotationObserved::kFull);
     EXPECT_EQ(f.measured, f.orientation.has_value());
