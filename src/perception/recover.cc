@@ -1589,8 +1589,7 @@ BackwardPass FitBackward(const FitSetup& s, const std::vector<FrameEvidence>& ev
 
 }  // namespace
 
-// (declared in recover.h) Every measured frame of a box turned flush on a plate it is pressed on
-// (FlushOnPlate). Where
+// Every measured frame of a box turned flush on a plate it is pressed on (FlushOnPlate). Where
 // that turned the contact face onto the plate, the fit had another face there: under the hand
 // the eraser's fits roll a quarter turn about its long axis, and the fits of the frames just
 // before and after it, on its way to the board and away, followed the same rolled fit (the
