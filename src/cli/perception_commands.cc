@@ -171,6 +171,7 @@ void AddRecover(CLI::App& app) {
     double depth_step = perception::RecoverOptions{}.depth_step;
     bool no_resting = false;
     bool no_backward = false;
+    double backward_memory_mb = 256;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("DIR", o->dir, "Demonstration folder")->required();
@@ -198,6 +199,9 @@ void AddRecover(CLI::App& app) {
                 "Fit every frame on its own (no pooled pose while the object rests)");
   cmd->add_flag("--no-backward-pass", o->no_backward,
                 "Fit the frames forward only (no second pass from the last frame back)");
+  cmd->add_option("--backward-memory", o->backward_memory_mb,
+                  "[MB] Most the backward pass keeps of the frames before it runs over them")
+      ->capture_default_str();
   cmd->callback([o] {
     const perception::Demonstration demo = perception::OpenDemonstration(o->dir);
     perception::RecoverOptions options;
@@ -214,6 +218,7 @@ void AddRecover(CLI::App& app) {
     options.depth_step = o->depth_step;
     options.resting_contact = !o->no_resting;
     options.backward_pass = !o->no_backward;
+    options.backward_pass_memory_mb = o->backward_memory_mb;
     const perception::Recovery r = perception::Recover(demo, options);
     perception::SaveTrack(o->out, r.track);
     int measured = 0;
@@ -250,8 +255,11 @@ void AddRecover(CLI::App& app) {
     if (r.backward.frames_fitted > 0) {
       std::printf(
           "  backward pass: %d frames fitted from the frame after them, %d fits new, %d of those "
-          "chosen\n",
-          r.backward.frames_fitted, r.backward.added, r.backward.chosen);
+          "chosen%s\n",
+          r.backward.frames_fitted, r.backward.added, r.backward.chosen,
+          r.backward.pieces > 1
+              ? core::Format(" (in %d pieces: --backward-memory)", r.backward.pieces).c_str()
+              : "");
     }
     if (r.pressed.flush > 0) {
       std::printf(

@@ -1471,6 +1471,15 @@ struct FrameEvidence {
   Vector3d camera = Vector3d::Zero();
   View view;
   Outline outline;
+
+  // [bytes] what it holds, nearly
+  double Bytes() const {
+    return double(view.disparity.total() * view.disparity.elemSize() +
+                  view.near_masks.total() * view.near_masks.elemSize() +
+                  outline.to_allowed.total() * outline.to_allowed.elemSize() +
+                  fit_points.size() * sizeof(Vector3d) +
+                  outline.boundary.size() * sizeof(cv::Point2f));
+  }
 };
 
 // What every frame's fits share within one recovery.
@@ -1552,9 +1561,10 @@ bool Distinct(const ObjectShape& shape, const std::vector<Candidate>& kept, cons
 // passes the frame's checks and differs from its forward fits is one more candidate for the
 // path. Each chain starts where the forward pass has a fit and no backward estimate younger than
 // kWarmStartGap is at hand (the forward pass's cold starts are not repeated).
-BackwardPass FitBackward(const FitSetup& s, const std::vector<FrameEvidence>& evidence,
-                         std::vector<std::vector<Candidate>>* candidates) {
-  BackwardPass pass;
+// Counts into `pass` (one more piece).
+void FitBackward(const FitSetup& s, const std::vector<FrameEvidence>& evidence,
+                 std::vector<std::vector<Candidate>>* candidates, BackwardPass* pass) {
+  ++pass->pieces;
   std::optional<Pose> next;
   double next_t = 0;
   for (auto it = evidence.rbegin(); it != evidence.rend(); ++it) {
@@ -1576,15 +1586,14 @@ BackwardPass FitBackward(const FitSetup& s, const std::vector<FrameEvidence>& ev
     std::string why;
     const FitResult refined = Refine(s, e, fit, initial, prior, &why);
     if (!why.empty()) continue;
-    ++pass.frames_fitted;
+    ++pass->frames_fitted;
     next = refined.pose;
     next_t = e.t;
     if (!kept.empty() && Distinct(s.o.shape, kept, refined.pose)) {
       kept.push_back({refined.pose, refined.data_cost, 0.0, /*backward=*/true});
-      ++pass.added;
+      ++pass->added;
     }
   }
-  return pass;
 }
 
 }  // namespace
@@ -1650,6 +1659,9 @@ PressedOnPlate PressOnPlates(const ObjectShape& shape, const std::vector<TrackEn
 Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   CheckStereoOptions(o.stereo);
   SAKI_THROW_UNLESS(!o.object_id.empty(), "recover: no object id given");
+  SAKI_THROW_UNLESS(std::isfinite(o.backward_pass_memory_mb) && o.backward_pass_memory_mb >= 0,
+                    core::Format("recover: backward_pass_memory_mb must be >= 0 (found %g)",
+                                 o.backward_pass_memory_mb));
   SAKI_THROW_UNLESS(std::isfinite(o.depth_step) && o.depth_step >= 0 && o.depth_step_margin >= 0,
                     core::Format("recover: depth_step must be >= 0 px (found %g) and "
                                  "depth_step_margin >= 0 px (found %d)",
@@ -1749,6 +1761,14 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   const std::vector<Vector3d> outline_samples = OutlineSamples(o.shape);
   const FitSetup setup{o, solids, samples, outline_samples, cal};
   std::vector<FrameEvidence> evidence;  // of the frames fitted, for the backward pass
+  double evidence_bytes = 0;
+  // The backward pass over the frames kept so far, which it then lets go.
+  auto PassBackward = [&] {
+    if (evidence.empty()) return;
+    FitBackward(setup, evidence, &frame_candidates, &out.backward);
+    evidence.clear();
+    evidence_bytes = 0;
+  };
   for (std::size_t k = 0; k < demo.frames.size(); ++k) {
     const int frame = demo.frames[k];
     const CameraPose& pose = demo.poses[k];
@@ -1887,6 +1907,10 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
         }
         if (o.backward_pass) {
           view.mask = view.hand = nullptr;  // the frame's masks are not kept
+          const double bytes = ev.Bytes();
+          // (the frames kept so far are those before this one: their candidates are in)
+          if (evidence_bytes + bytes > 1e6 * o.backward_pass_memory_mb) PassBackward();
+          evidence_bytes += bytes;
           evidence.push_back(std::move(ev));
         }
       }
@@ -1898,9 +1922,8 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   }
   SAKI_THROW_UNLESS(
       any_mask, (demo.dir / "masks" / o.object_id).string() + ": no frame has a non-empty mask");
-  // --- the backward pass: more candidates, from the frames after each one
-  if (o.backward_pass) out.backward = FitBackward(setup, evidence, &frame_candidates);
-  evidence.clear();
+  // --- the backward pass (what is left of it): more candidates, from the frames after each one
+  PassBackward();
   evidence.shrink_to_fit();
   // --- the track-level choice among each frame's candidates (ConsistentPath)
   std::vector<Pose> chosen_pose(frames.size());

@@ -46,6 +46,11 @@ struct RecoverOptions {
   /// estimate, last frame first, and a fit that differs from the frame's others joins them for
   /// the track's path (docs/perception.md, step 7). false: the forward pass alone.
   bool backward_pass = true;
+  /// [MB] what the backward pass keeps of the frames (their depth around the object, the
+  /// outline's distances, the points: 0.1-0.6 MB a frame at 640 x 480) before it runs over those
+  /// kept so far and lets them go: a longer recording is passed over in pieces, each chain
+  /// starting again at a piece's end. At most this much is held.
+  double backward_pass_memory_mb = 256;
   /// After the first measured frame the built-in stereo searches 64 disparities around the
   /// object's last disparity instead of the whole range (false: always the whole range)
   bool adaptive_search = true;
@@ -143,6 +148,7 @@ struct BackwardPass {
   int frames_fitted = 0;  ///< frames whose backward fit passed the frame's checks
   int added = 0;          ///< of those, fits distinct from the frame's forward ones: candidates
   int chosen = 0;         ///< of those, chosen by the track's path
+  int pieces = 0;         ///< runs over the frames kept (more than one: backward_pass_memory_mb)
 };
 
 /// Pressed on a plate (RecoverOptions::flush_on_plates, docs/perception.md step 9).

@@ -380,6 +380,21 @@ TEST(DemoRecordingSlowTest, RecoveredEraserTrackWithinOneCentimetreAndFiveDegree
   EXPECT_GE(r.backward.frames_fitted, static_cast<int>(0.3 * rec.frames));
   EXPECT_LE(r.backward.chosen, r.backward.added);
   EXPECT_LE(r.backward.added, r.backward.frames_fitted);
+  EXPECT_EQ(r.backward.pieces, 1);
+  // The pass in pieces (a recording longer than backward_pass_memory_mb holds: 4 MB here, about
+  // 20 frames' worth): each chain starts again at a piece's end; the bounds still hold.
+  {
+    perception::RecoverOptions options;
+    options.object_id = "eraser_0";
+    options.shape = Shape("eraser");
+    options.backward_pass_memory_mb = 4;
+    const fs::path dir = fs::temp_directory_path() / "saki_demo_recording_test_wiping";
+    const Recovered in_pieces{
+        rec.frames, perception::Recover(perception::OpenDemonstration(dir), options), rec.truth};
+    EXPECT_GT(in_pieces.recovery.backward.pieces, 3);
+    EXPECT_GT(in_pieces.recovery.backward.frames_fitted, 0);
+    ExpectEraserWithinBounds(in_pieces, "wiping seed 5, the backward pass in pieces");
+  }
   for (const perception::TrackFrame& f : r.track.frames) {
     EXPECT_EQ(f.measured, f.rotation == perception::RotationObserved::kFull);
     EXPECT_EQ(f.measured, f.orientation.has_value());
