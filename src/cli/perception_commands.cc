@@ -171,7 +171,7 @@ void AddRecover(CLI::App& app) {
     double depth_step = perception::RecoverOptions{}.depth_step;
     bool no_resting = false;
     bool no_backward = false;
-    double backward_memory_mb = 256;
+    double backward_memory_mb = perception::RecoverOptions{}.backward_pass_memory_mb;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("DIR", o->dir, "Demonstration folder")->required();
