@@ -171,6 +171,7 @@ void AddRecover(CLI::App& app) {
     double depth_step = perception::RecoverOptions{}.depth_step;
     bool no_resting = false;
     bool no_backward = false;
+    bool no_turned = false;
     double backward_memory_mb = perception::RecoverOptions{}.backward_pass_memory_mb;
   };
   auto o = std::make_shared<Options>();
@@ -202,6 +203,8 @@ void AddRecover(CLI::App& app) {
   cmd->add_option("--backward-memory", o->backward_memory_mb,
                   "[MB] Most the backward pass keeps of the frames before it runs over them")
       ->capture_default_str();
+  cmd->add_flag("--no-turned-starts", o->no_turned,
+                "No fits from turned starts where the rotation prior holds a fit back");
   cmd->callback([o] {
     const perception::Demonstration demo = perception::OpenDemonstration(o->dir);
     perception::RecoverOptions options;
@@ -219,6 +222,7 @@ void AddRecover(CLI::App& app) {
     options.resting_contact = !o->no_resting;
     options.backward_pass = !o->no_backward;
     options.backward_pass_memory_mb = o->backward_memory_mb;
+    options.turned_starts = !o->no_turned;
     const perception::Recovery r = perception::Recover(demo, options);
     perception::SaveTrack(o->out, r.track);
     int measured = 0;
@@ -260,6 +264,12 @@ void AddRecover(CLI::App& app) {
           r.backward.pieces > 1
               ? core::Format(" (in %d pieces: --backward-memory)", r.backward.pieces).c_str()
               : "");
+    }
+    if (r.turned.frames_strained > 0) {
+      std::printf(
+          "  turned starts: %d frames held back by the rotation prior fitted again, %d fits new, "
+          "%d of those chosen\n",
+          r.turned.frames_strained, r.turned.added, r.turned.chosen);
     }
     if (r.pressed.flush > 0) {
       std::printf(

@@ -26,14 +26,17 @@ using Eigen::Matrix3d;
 using Eigen::Vector3d;
 using Clock = std::chrono::steady_clock;
 
-constexpr double kMovedDistance = 0.01;   // [m] moved from rest: in the hand (as skill/)
-constexpr int kMinRestingFrames = 3;      // measured frames to pool for a rest, at least
-constexpr double kRobustScale = 0.004;    // [m] Cauchy scale of the shape fit
+constexpr double kMovedDistance = 0.01;  // [m] moved from rest: in the hand (as skill/)
+constexpr int kMinRestingFrames = 3;     // measured frames to pool for a rest, at least
+constexpr double kRobustScale = 0.004;   // [m] Cauchy scale of the shape fit
+// A fit's costs in robust units: one is a point a robust scale off the surface.
+constexpr double kRobustUnit = 0.5 * kRobustScale * kRobustScale;
 constexpr double kInlierDistance = 0.01;  // [m] a point this close to the fitted surface fits
 constexpr double kPlateThickness = 0.02;  // [m] a board's thickness (its back is never seen)
 // [rad] scale of the previous frame's rotation prior, and its growth per second of gap
 constexpr double kPriorTurn = 0.15, kPriorTurnRate = 0.3;
-// Besides its best fit, a frame offers this many distinct alternatives to the track-level choice.
+// Besides its best fit, a frame offers this many distinct alternatives to the track-level choice
+// (and any fits from turned starts, FitTurned).
 constexpr std::size_t kAlternatives = 2;
 // A fit with fewer of the points on its surface is not measured.
 constexpr double kMinInlierFraction = 0.8;
@@ -524,8 +527,7 @@ class ShapeFit {
       const long first = static_cast<long>(points_.size());
       const long count = shape_.kind == ObjectShape::Kind::kCylinder ? 3 : 9;
       for (long i = first; i < first + count; ++i)
-        result.data_cost -=
-            0.5 * kRobustScale * kRobustScale * std::log1p(std::pow(r[i] / kRobustScale, 2));
+        result.data_cost -= kRobustUnit * std::log1p(std::pow(r[i] / kRobustScale, 2));
     }
     int inliers = 0;
     double sum = 0;
@@ -602,7 +604,7 @@ class ShapeFit {
     double c = 0;
     for (int i = 0; i < r.size(); ++i)
       c += Weight(i, r.size()) * std::log1p(std::pow(r[i] / kRobustScale, 2));
-    return 0.5 * kRobustScale * kRobustScale * c;
+    return kRobustUnit * c;
   }
 
   const ObjectShape& shape_;
@@ -667,9 +669,10 @@ double Turn(const ObjectShape& s, const Matrix3d& A, const Matrix3d& B) {
 // One frame's accepted fit, for the track-level choice.
 struct Candidate {
   Pose pose;
-  double cost = 0;        // the fit's data cost (points and outline)
-  double hold = 0;        // [robust units] its disagreement with the hand's hold (HoldCost)
-  bool backward = false;  // from the backward pass (FitBackward)
+  double cost = 0;  // the fit's data cost (points and outline)
+  double hold = 0;  // [robust units] its disagreement with the hand's hold (HoldCost)
+  enum class From { kForward, kBackward, kTurned };
+  From from = From::kForward;  // the pass that fitted it (FitBackward, FitTurned)
 };
 
 // The track-level choice among the frames' candidates: the path through at most one candidate
@@ -690,11 +693,10 @@ std::vector<int> ConsistentPath(const ObjectShape& shape,
   for (std::size_t k = 0; k < candidates.size(); ++k) {
     if (!candidates[k].empty()) with.push_back(k);
   }
-  const double unit = 0.5 * kRobustScale * kRobustScale;
   auto Unary = [&](std::size_t k, std::size_t c) {
     double lowest = candidates[k][c].cost;
     for (const Candidate& other : candidates[k]) lowest = std::min(lowest, other.cost);
-    return (candidates[k][c].cost - lowest) / unit + candidates[k][c].hold;
+    return (candidates[k][c].cost - lowest) / kRobustUnit + candidates[k][c].hold;
   };
   // total[m][c]: the cheapest path ending at candidate c of frame with[m]; from[m][c] its
   // previous (m', c'), or (-1, -1) when it starts there.
@@ -1553,6 +1555,46 @@ bool Distinct(const ObjectShape& shape, const std::vector<Candidate>& kept, cons
   return true;
 }
 
+// Turned starts (docs/perception.md, step 4): the rotation prior holds an ambiguous fit, and in
+// a fast turn it holds the fit back; where it holds the frame's best fit `best` against its
+// data (the prior's share of its cost over kPriorStrain robust units), the frame is fitted
+// again without the prior from the last estimate `last` turned kTurnedStart about each of the
+// object's axes, either way (a cylinder's spin axis left out: its spin is not seen). A fit that
+// passes the frame's checks, lies within kTurnedShift of the best fit's centre (a turn, not
+// another place along the object) and that the data prefers by kTurnedMargin robust units
+// joins the frame's candidates, for the path to choose. Eraser seed 19, turning 90 deg in 0.7 s
+// under the hand: every forward fit lagged the turn, 37-69 deg, while in five of those frames a
+// fit started at the true pose settles within 5 deg of it at a data cost 16-37 units below every
+// candidate. Counts into `turned`.
+constexpr double kPriorStrain = 5;         // [robust units]
+constexpr double kTurnedStart = M_PI / 4;  // [rad]
+constexpr double kTurnedShift = 0.015;     // [m]
+constexpr double kTurnedMargin = 20;       // [robust units]
+void FitTurned(const FitSetup& s, const FrameEvidence& e, const Pose& last, const FitResult& best,
+               std::vector<Candidate>* candidates, TurnedStarts* turned) {
+  if ((best.cost - best.data_cost) / kRobustUnit <= kPriorStrain) return;
+  ++turned->frames_strained;
+  const bool cylinder = s.o.shape.kind == ObjectShape::Kind::kCylinder;
+  const ShapeFit free = MakeFit(s, e, e.fit_points, std::nullopt);
+  for (int axis = 0; axis < (cylinder ? 2 : 3); ++axis) {
+    for (const double sign : {-1.0, 1.0}) {
+      Pose start = last;
+      start.R = last.R * Exp(sign * kTurnedStart * Vector3d::Unit(axis));
+      const FitResult initial = free.Run(start);
+      if (SilhouetteContradiction(s.samples, initial.pose, e.view, s.cal) > kMaxContradiction)
+        continue;
+      std::string why;
+      const FitResult refined = Refine(s, e, free, initial, std::nullopt, &why);
+      if (!why.empty() || (refined.pose.centre - best.pose.centre).norm() > kTurnedShift ||
+          refined.data_cost > best.data_cost - kTurnedMargin * kRobustUnit ||
+          !Distinct(s.o.shape, *candidates, refined.pose))
+        continue;
+      candidates->push_back({refined.pose, refined.data_cost, 0.0, Candidate::From::kTurned});
+      ++turned->added;
+    }
+  }
+}
+
 // The backward pass (docs/perception.md, step 7): the frames fitted again, the last first, each
 // warm-started from the next frame's backward estimate with the same rotation prior as the
 // forward pass. Where the object turns fast under a hand, the prior holds the forward fits
@@ -1590,7 +1632,7 @@ void FitBackward(const FitSetup& s, const std::vector<FrameEvidence>& evidence,
     next = refined.pose;
     next_t = e.t;
     if (!kept.empty() && Distinct(s.o.shape, kept, refined.pose)) {
-      kept.push_back({refined.pose, refined.data_cost, 0.0, /*backward=*/true});
+      kept.push_back({refined.pose, refined.data_cost, 0.0, Candidate::From::kBackward});
       ++pass->added;
     }
   }
@@ -1899,6 +1941,8 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
             if (why.empty() && Distinct(o.shape, candidates, alternative.pose))
               candidates.push_back({alternative.pose, alternative.data_cost});
           }
+          if (o.turned_starts && recent)
+            FitTurned(setup, ev, *last, best, &candidates, &out.turned);
           const Pose& p = best.pose;
           const double Z = (pose.X_WC.Inverse() * p.centre).z();
           if (Z > 0) last_disparity = cal.fx * cal.baseline / Z;
@@ -1962,7 +2006,8 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
         continue;
       }
       const Candidate& c = frame_candidates[k][static_cast<std::size_t>(chosen[k])];
-      out.backward.chosen += c.backward ? 1 : 0;
+      out.backward.chosen += c.from == Candidate::From::kBackward ? 1 : 0;
+      out.turned.chosen += c.from == Candidate::From::kTurned ? 1 : 0;
       const Pose& p = c.pose;
       chosen_pose[k] = p;
       TrackFrame& tf = frames[k];

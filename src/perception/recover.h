@@ -51,6 +51,11 @@ struct RecoverOptions {
   /// kept so far and lets them go: a longer recording is passed over in pieces, each chain
   /// starting again at a piece's end. At most this much is held.
   double backward_pass_memory_mb = 256;
+  /// Where the rotation prior holds a frame's best fit against its data (a fast turn), the
+  /// frame is fitted again without the prior from the last estimate turned 45 deg about each of
+  /// the object's axes; a fit the data prefers by far joins the frame's candidates
+  /// (docs/perception.md, step 4). false: the prior's fits alone.
+  bool turned_starts = true;
   /// After the first measured frame the built-in stereo searches 64 disparities around the
   /// object's last disparity instead of the whole range (false: always the whole range)
   bool adaptive_search = true;
@@ -151,6 +156,13 @@ struct BackwardPass {
   int pieces = 0;         ///< runs over the frames kept (more than one: backward_pass_memory_mb)
 };
 
+/// Turned starts (RecoverOptions::turned_starts, docs/perception.md step 4).
+struct TurnedStarts {
+  int frames_strained = 0;  ///< frames whose best fit the rotation prior held against the data
+  int added = 0;            ///< fits from the turned starts that joined those frames' candidates
+  int chosen = 0;           ///< of those, chosen by the track's path
+};
+
 /// Pressed on a plate (RecoverOptions::flush_on_plates, docs/perception.md step 9).
 struct PressedOnPlate {
   int flush = 0;           ///< measured frames turned flush on a plate
@@ -169,6 +181,7 @@ struct Recovery {
   std::vector<RestingSpan> resting;  ///< before the pick-up and after the release, when found
   std::optional<HandHold> hold;      ///< a box's, when the hand's masks let it be measured
   BackwardPass backward;
+  TurnedStarts turned;
   PressedOnPlate pressed;
   double read_seconds = 0;   ///< wall time waiting for image files to decode
   double depth_seconds = 0;  ///< wall time in stereo matching (or reading imported disparity)

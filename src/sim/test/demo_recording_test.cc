@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <numbers>
 #include <string>
 
 #include <gmock/gmock.h>
@@ -428,6 +429,57 @@ TEST(DemoRecordingSlowTest, RecoveredEraserTrackWithinOneCentimetreAndFiveDegree
   EXPECT_GE(flush, 10);
   ASSERT_TRUE(r.transport.has_value());
   EXPECT_LT(r.transport->first, r.transport->second);
+  // Turned starts (step 4) are fitted only where the rotation prior held a fit back, six at
+  // most per frame; what they add is a candidate like any other.
+  std::printf("  turned starts: %d frames, %d added, %d chosen\n", r.turned.frames_strained,
+              r.turned.added, r.turned.chosen);
+  EXPECT_LE(r.turned.added, 6 * r.turned.frames_strained);
+  EXPECT_LE(r.turned.chosen, r.turned.added);
+}
+
+// [deg] The angle between two box rotations, up to the box's half turns (its fits may be any).
+double BoxAngleDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+  double best = a.angularDistance(b);
+  for (int axis = 0; axis < 3; ++axis) {
+    const Eigen::Quaterniond half(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::Unit(axis)));
+    best = std::min(best, a.angularDistance(b * half));
+  }
+  return best * 180 / std::numbers::pi;
+}
+
+// A fast turn (docs/perception.md, step 4, turned starts): in wiping seed 19 the hand turns the
+// eraser 90 deg in 0.7 s toward the board (up to 190 deg/s, 1.1-1.9 s), mostly hidden under it.
+// The rotation prior held every forward fit behind the turn, and frames 37-69 deg off were kept
+// (18.7 deg RMSE); fits from turned starts, which the data prefers by far, are candidates there,
+// and no measured frame is more than 15 deg off (4.65 deg RMSE on 2026-12-24's machine).
+TEST(DemoRecordingSlowTest, RecoveredEraserThroughAFastTurn) {
+  const Recovered rec = RecordAndRecover("wiping", 19, "eraser_0", 30);
+  const perception::Recovery& r = rec.recovery;
+  // The bounds; the hand hides more of this recording than of seed 5's (a third of it is
+  // measured: 53 of 155 frames before the turned starts, 47 since).
+  const perception::TrackErrors e =
+      perception::CompareTracks(r.track, rec.truth, /*symmetric_box=*/true);
+  std::printf(
+      "wiping seed 19: %d measured frames of %zu, position RMSE %.1f mm, orientation "
+      "RMSE %.2f deg\n",
+      e.frames, rec.frames, 1e3 * e.position_rmse, e.orientation_rmse_deg);
+  EXPECT_GE(e.frames, static_cast<int>(0.25 * rec.frames));
+  EXPECT_LT(e.position_rmse, 0.01);
+  EXPECT_LT(e.orientation_rmse_deg, 5.0);
+  EXPECT_EQ(e.observability_mismatches, 0);
+  std::printf("  turned starts: %d frames, %d added, %d chosen\n", r.turned.frames_strained,
+              r.turned.added, r.turned.chosen);
+  EXPECT_GT(r.turned.chosen, 0);
+  double worst = 0;
+  for (const perception::TrackFrame& f : r.track.frames) {
+    if (!f.measured) continue;
+    for (const perception::TrackFrame& g : rec.truth.frames) {
+      if (std::abs(g.t - f.t) > 1e-6 || !f.orientation || !g.orientation) continue;
+      worst = std::max(worst, BoxAngleDeg(*f.orientation, *g.orientation));
+    }
+  }
+  std::printf("  the worst measured frame %.1f deg off\n", worst);
+  EXPECT_LT(worst, 15.0);
 }
 
 }  // namespace
