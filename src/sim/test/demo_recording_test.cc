@@ -450,8 +450,10 @@ double BoxAngleDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
 // A fast turn (docs/perception.md, step 4, turned starts): in wiping seed 19 the hand turns the
 // eraser 90 deg in 0.7 s toward the board (up to 190 deg/s, 1.1-1.9 s), mostly hidden under it.
 // The rotation prior held every forward fit behind the turn, and frames 37-69 deg off were kept
-// (18.7 deg RMSE); fits from turned starts, which the data prefers by far, are candidates there,
-// and no measured frame is more than 15 deg off (4.65 deg RMSE on 2026-12-24's machine).
+// (18.7 deg RMSE). Fits from turned starts, which the data prefers by far, are candidates there;
+// the path chose them in four frames of the turn, and the frames of the turn that disagree with
+// their neighbours are then let go and bridged (step 8): no measured frame is more than 15 deg
+// off (10.2 deg at most, 4.65 deg RMSE, on 2026-12-24's machine).
 TEST(DemoRecordingSlowTest, RecoveredEraserThroughAFastTurn) {
   const Recovered rec = RecordAndRecover("wiping", 19, "eraser_0", 30);
   const perception::Recovery& r = rec.recovery;
