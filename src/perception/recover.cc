@@ -1555,6 +1555,20 @@ bool Distinct(const ObjectShape& shape, const std::vector<Candidate>& kept, cons
   return true;
 }
 
+// `fit` (made with `prior`) run from `start`, its silhouette checked before the refit and the
+// frame's checks after it (Refine); none if any rejects it. The fits of the backward pass and
+// the turned starts.
+std::optional<FitResult> AcceptedFit(const FitSetup& s, const FrameEvidence& e, const ShapeFit& fit,
+                                     const Pose& start, const std::optional<RotationPrior>& prior) {
+  const FitResult initial = fit.Run(start);
+  if (SilhouetteContradiction(s.samples, initial.pose, e.view, s.cal) > kMaxContradiction)
+    return std::nullopt;
+  std::string why;
+  const FitResult refined = Refine(s, e, fit, initial, prior, &why);
+  if (!why.empty()) return std::nullopt;
+  return refined;
+}
+
 // Turned starts (docs/perception.md, step 4): the rotation prior holds an ambiguous fit, and in
 // a fast turn it holds the fit back; where it holds the frame's best fit `best` against its
 // data (the prior's share of its cost over kPriorStrain robust units), the frame is fitted
@@ -1580,16 +1594,12 @@ void FitTurned(const FitSetup& s, const FrameEvidence& e, const Pose& last, cons
     for (const double sign : {-1.0, 1.0}) {
       Pose start = last;
       start.R = last.R * Exp(sign * kTurnedStart * Vector3d::Unit(axis));
-      const FitResult initial = free.Run(start);
-      if (SilhouetteContradiction(s.samples, initial.pose, e.view, s.cal) > kMaxContradiction)
+      const std::optional<FitResult> fitted = AcceptedFit(s, e, free, start, std::nullopt);
+      if (!fitted || (fitted->pose.centre - best.pose.centre).norm() > kTurnedShift ||
+          fitted->data_cost > best.data_cost - kTurnedMargin * kRobustUnit ||
+          !Distinct(s.o.shape, *candidates, fitted->pose))
         continue;
-      std::string why;
-      const FitResult refined = Refine(s, e, free, initial, std::nullopt, &why);
-      if (!why.empty() || (refined.pose.centre - best.pose.centre).norm() > kTurnedShift ||
-          refined.data_cost > best.data_cost - kTurnedMargin * kRobustUnit ||
-          !Distinct(s.o.shape, *candidates, refined.pose))
-        continue;
-      candidates->push_back({refined.pose, refined.data_cost, 0.0, Candidate::From::kTurned});
+      candidates->push_back({fitted->pose, fitted->data_cost, 0.0, Candidate::From::kTurned});
       ++turned->added;
     }
   }
@@ -1622,17 +1632,13 @@ void FitBackward(const FitSetup& s, const std::vector<FrameEvidence>& evidence,
     }
     const std::optional<RotationPrior> prior = PriorAfter(next, gap);
     const ShapeFit fit = MakeFit(s, e, e.fit_points, prior);
-    const FitResult initial = fit.Run(*next);
-    if (SilhouetteContradiction(s.samples, initial.pose, e.view, s.cal) > kMaxContradiction)
-      continue;
-    std::string why;
-    const FitResult refined = Refine(s, e, fit, initial, prior, &why);
-    if (!why.empty()) continue;
+    const std::optional<FitResult> fitted = AcceptedFit(s, e, fit, *next, prior);
+    if (!fitted) continue;
     ++pass->frames_fitted;
-    next = refined.pose;
+    next = fitted->pose;
     next_t = e.t;
-    if (!kept.empty() && Distinct(s.o.shape, kept, refined.pose)) {
-      kept.push_back({refined.pose, refined.data_cost, 0.0, Candidate::From::kBackward});
+    if (!kept.empty() && Distinct(s.o.shape, kept, fitted->pose)) {
+      kept.push_back({fitted->pose, fitted->data_cost, 0.0, Candidate::From::kBackward});
       ++pass->added;
     }
   }
