@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <numbers>
 
 #include "cli/commands.h"
 #include "core/assets.h"
@@ -172,6 +173,7 @@ void AddRecover(CLI::App& app) {
     bool no_resting = false;
     bool no_backward = false;
     bool no_turned = false;
+    bool no_level = false;
     double backward_memory_mb = perception::RecoverOptions{}.backward_pass_memory_mb;
   };
   auto o = std::make_shared<Options>();
@@ -205,6 +207,9 @@ void AddRecover(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--no-turned-starts", o->no_turned,
                 "No fits from turned starts where the rotation prior holds a fit back");
+  cmd->add_flag(
+      "--no-level", o->no_level,
+      "Leave the fits of an object standing on a table (a solid's top) as tilted as fitted");
   cmd->callback([o] {
     const perception::Demonstration demo = perception::OpenDemonstration(o->dir);
     perception::RecoverOptions options;
@@ -223,6 +228,7 @@ void AddRecover(CLI::App& app) {
     options.backward_pass = !o->no_backward;
     options.backward_pass_memory_mb = o->backward_memory_mb;
     options.turned_starts = !o->no_turned;
+    options.level_on_supports = !o->no_level;
     const perception::Recovery r = perception::Recover(demo, options);
     perception::SaveTrack(o->out, r.track);
     int measured = 0;
@@ -276,6 +282,13 @@ void AddRecover(CLI::App& app) {
           "  pressed on a plate: %d frames turned flush, %d of them onto the contact face (and %d "
           "frames beside them by the same turn)\n",
           r.pressed.flush, r.pressed.contact_turned, r.pressed.carried);
+    }
+    if (r.levelled.frames > 0) {
+      std::printf(
+          "  standing on a support: %d frames within 1 cm of a solid's top turned level (by "
+          "%.1f deg, median; at most %.1f)\n",
+          r.levelled.frames, r.levelled.median_turn * 180 / std::numbers::pi,
+          r.levelled.max_turn * 180 / std::numbers::pi);
     }
     if (r.transport) {
       std::printf("  rigid transport %.2f-%.2f s\n", r.transport->first, r.transport->second);

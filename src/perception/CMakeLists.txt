@@ -7,4 +7,5 @@ saki_add_module(perception
 
 saki_add_module_test(perception
   SOURCES test/track_test.cc test/stereo_test.cc test/set_down_test.cc test/hold_test.cc test/press_test.cc
+    test/support_test.cc
   DEPS saki::perception saki_opencv_core saki_opencv_imgproc saki_opencv_imgcodecs)

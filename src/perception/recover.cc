@@ -17,6 +17,7 @@
 #include "core/format.h"
 #include "perception/hold_internal.h"
 #include "perception/stereo_internal.h"
+#include "perception/support_internal.h"
 
 namespace saki::perception {
 namespace {
@@ -400,25 +401,14 @@ struct Outline {
   }
 };
 
-// A static entity the object cannot pass through (RecoverOptions::solid_classes, by default a
-// table): its box (SolidOf), fitted before the object. A fit whose outline samples (box
-// corners and edges, cylinder rims) lie inside it beyond kSolidDeadZone pays kSolidWeight per
-// sample as a point residual of the depth. Lying on the table, the eraser's 5 and 4 cm sides
-// look alike to the points and the outline; rolled the wrong way its fit sinks ~1 cm into the
-// table.
+// A static entity the object cannot pass through (internal::Solid; by default a table), fitted
+// before the object (SolidOf). A fit whose outline samples (box corners and edges, cylinder
+// rims) lie inside it beyond kSolidDeadZone pays kSolidWeight per sample as a point residual of
+// the depth. Lying on the table, the eraser's 5 and 4 cm sides look alike to the points and the
+// outline; rolled the wrong way its fit sinks ~1 cm into the table.
 constexpr double kSolidDeadZone = 0.004;  // [m] the entity's fitted faces are a few mm off
 constexpr double kSolidWeight = 16;
-struct Solid {
-  core::SE3 X_EW;                    // world to the entity's box frame
-  Vector3d half = Vector3d::Zero();  // half extents
-  std::string id;                    // the entity's
-  std::optional<double> top;         // [m] the height of its top, when horizontal (a table)
-  // How deep a world point lies inside the box (≤ 0: outside).
-  double Depth(const Vector3d& p_W) const {
-    const Vector3d q = X_EW * p_W;
-    return (half - q.cwiseAbs()).minCoeff();
-  }
-};
+using internal::Solid;
 
 struct FitResult {
   Pose pose;
@@ -1460,6 +1450,81 @@ std::optional<Pose> FlushOnPlate(const ObjectShape& s, const Pose& p,
   return std::nullopt;
 }
 
+}  // namespace
+
+namespace internal {
+
+std::optional<Matrix3d> LevelOnSupport(const ObjectShape& s, const Matrix3d& R, const Vector3d& p,
+                                       const std::vector<Solid>& solids,
+                                       const std::vector<TrackEntity>& entities) {
+  const Vector3d up = Vector3d::UnitZ();
+  Vector3d from, to;  // R's direction that is turned, and where to
+  double below = 0;   // [m] from the centre down to the lowest point, level
+  if (s.kind == ObjectShape::Kind::kBox) {
+    int axis = 0;
+    from = FaceToward(R, -up, &axis);
+    to = -up;
+    below = 0.5 * s.size[axis];
+  } else {
+    const Vector3d a = R.col(2);
+    const double tilt = std::acos(std::min(1.0, std::abs(a.z())));
+    from = a;
+    if (tilt <= M_PI / 4) {  // upright (either end down)
+      to = a.z() >= 0 ? up : Vector3d(-up);
+      below = 0.5 * s.size.y();
+    } else {  // on its side
+      to = Vector3d(a.x(), a.y(), 0).normalized();
+      below = s.size.x();
+    }
+  }
+  if (std::acos(std::clamp(from.dot(to), -1.0, 1.0)) > kLevelTilt) return std::nullopt;
+  for (const TrackEntity& e : entities) {
+    const bool solid =
+        std::any_of(solids.begin(), solids.end(), [&](const Solid& x) { return x.id == e.id; });
+    if (!solid && !IsPlate(e) && OverFootprint(e, p)) return std::nullopt;
+  }
+  const double lowest = p.z() - below;
+  for (const Solid& solid : solids) {
+    if (!solid.top || std::abs(lowest - *solid.top) > kLevelGap) continue;
+    const Vector3d q = solid.X_EW * p;
+    if (std::abs(q.x()) > solid.half.x() || std::abs(q.y()) > solid.half.y()) continue;
+    return Eigen::Quaterniond::FromTwoVectors(from, to).toRotationMatrix() * R;
+  }
+  return std::nullopt;
+}
+
+LevelledOnSupport LevelOnSupports(const ObjectShape& shape, const std::vector<Solid>& solids,
+                                  const std::vector<TrackEntity>& entities,
+                                  std::vector<TrackFrame>& frames) {
+  LevelledOnSupport out;
+  std::vector<double> turns;
+  for (TrackFrame& f : frames) {
+    const bool box = shape.kind == ObjectShape::Kind::kBox;
+    if (!f.measured || (box ? !f.orientation : !f.axis)) continue;
+    const Matrix3d R = box ? f.orientation->toRotationMatrix() : RotationFromZ(*f.axis);
+    const std::optional<Matrix3d> level = LevelOnSupport(shape, R, f.position, solids, entities);
+    if (!level) continue;
+    const double turn = Eigen::AngleAxisd(R.transpose() * *level).angle();
+    if (turn < 1e-6) continue;  // level already (at rest on it: step 9's resting contact)
+    turns.push_back(turn);
+    if (box) {
+      f.orientation = Eigen::Quaterniond(*level).normalized();
+    } else {
+      f.axis = level->col(2);
+    }
+  }
+  out.frames = static_cast<int>(turns.size());
+  if (!turns.empty()) {
+    out.max_turn = *std::max_element(turns.begin(), turns.end());
+    out.median_turn = Median(turns);
+  }
+  return out;
+}
+
+}  // namespace internal
+
+namespace {
+
 // --- one frame's evidence, and the fits to it
 
 // What a frame's fits are measured and checked against, kept for the backward pass: the points
@@ -2260,6 +2325,11 @@ Recovery Recover(const Demonstration& demo, const RecoverOptions& o) {
   // (mostly under the hand), the board as a solid made it worse
   if (o.flush_on_plates) {
     out.pressed = PressOnPlates(o.shape, entities, frames);
+  }
+  // --- standing on a support (internal::LevelOnSupport): under the approaching hand the fits of
+  // an object still on the table tilt with the depth's noise
+  if (o.level_on_supports) {
+    out.levelled = internal::LevelOnSupports(o.shape, solids, entities, frames);
   }
   // --- rotation: continuous through the track (a cylinder's axis sign and a box's symmetric
   // turns are not observable), starting upright

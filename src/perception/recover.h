@@ -95,6 +95,12 @@ struct RecoverOptions {
   /// contact face onto the plate, the turn is carried to the measured frames next to it that
   /// followed the same fit. false: left as fitted.
   bool flush_on_plates = true;
+  /// A measured frame's object that, turned level (a box on its face most downward, a cylinder
+  /// upright or on its side, within 0.35 rad), lies within 1 cm of a solid entity's horizontal
+  /// top stands on it: turned level about its centre (docs/perception.md, step 9). Under the
+  /// approaching hand the fits of an object still on the table tilt with the depth's noise.
+  /// false: left as fitted.
+  bool level_on_supports = true;
 };
 
 /// A set-down (RecoverOptions::resting_contact, docs/perception.md step 9): an object set down,
@@ -171,6 +177,13 @@ struct PressedOnPlate {
                     ///< frame (their fits followed the one turned; they were not on the plate)
 };
 
+/// Standing on a support (RecoverOptions::level_on_supports, docs/perception.md step 9).
+struct LevelledOnSupport {
+  int frames = 0;          ///< measured frames turned level on a solid's top (not level before)
+  double max_turn = 0;     ///< [rad] the largest of those turns
+  double median_turn = 0;  ///< [rad]
+};
+
 struct Recovery {
   ObjectTrack track;
   std::vector<FrameReport> frames;
@@ -183,6 +196,7 @@ struct Recovery {
   BackwardPass backward;
   TurnedStarts turned;
   PressedOnPlate pressed;
+  LevelledOnSupport levelled;
   double read_seconds = 0;   ///< wall time waiting for image files to decode
   double depth_seconds = 0;  ///< wall time in stereo matching (or reading imported disparity)
   double fit_seconds = 0;    ///< wall time in everything else (masks, clouds, fits, entities)
