@@ -1349,6 +1349,27 @@ std::optional<Matrix3d> RestingRotation(const ObjectShape& s, const Matrix3d& R)
   return std::nullopt;
 }
 
+// The solid whose horizontal top lies within `gap` of `lowest` (the object's lowest point, at
+// `centre`) under the object's centre; none when there is no such top, or when the centre lies
+// over the footprint of an entity that is neither solid nor a plate (a basket or tray on the
+// table: the object is in it, on its floor).
+const Solid* SupportUnder(const Vector3d& centre, double lowest, double gap,
+                          const std::vector<Solid>& solids,
+                          const std::vector<TrackEntity>& entities) {
+  for (const TrackEntity& e : entities) {
+    const bool solid =
+        std::any_of(solids.begin(), solids.end(), [&](const Solid& s) { return s.id == e.id; });
+    if (!solid && !IsPlate(e) && OverFootprint(e, centre)) return nullptr;
+  }
+  for (const Solid& solid : solids) {
+    if (!solid.top || std::abs(lowest - *solid.top) > gap) continue;
+    const Vector3d q = solid.X_EW * centre;
+    if (std::abs(q.x()) > solid.half.x() || std::abs(q.y()) > solid.half.y()) continue;
+    return &solid;
+  }
+  return nullptr;
+}
+
 struct RestingFit {
   Pose pose;
   std::string support;  // the solid it stands on; empty: none
@@ -1390,23 +1411,14 @@ RestingFit FitResting(const ObjectShape& shape, const std::vector<Pose>& poses,
   }
   const std::optional<Matrix3d> R = RestingRotation(shape, out.pose.R);
   if (!R) return out;
-  for (const TrackEntity& e : entities) {
-    const bool solid =
-        std::any_of(solids.begin(), solids.end(), [&](const Solid& s) { return s.id == e.id; });
-    if (!solid && !IsPlate(e) && OverFootprint(e, out.pose.centre)) return out;
-  }
   double lowest = std::numeric_limits<double>::infinity();
   for (const Vector3d& sample : outline_samples) {
     lowest = std::min(lowest, (*R * sample + out.pose.centre).z());
   }
-  for (const Solid& solid : solids) {
-    if (!solid.top || std::abs(lowest - *solid.top) > kSupportGap) continue;
-    const Vector3d q = solid.X_EW * out.pose.centre;
-    if (std::abs(q.x()) > solid.half.x() || std::abs(q.y()) > solid.half.y()) continue;
-    out.pose.centre.z() += *solid.top - lowest;
+  if (const Solid* support = SupportUnder(out.pose.centre, lowest, kSupportGap, solids, entities)) {
+    out.pose.centre.z() += *support->top - lowest;
     out.pose.R = *R;
-    out.support = solid.id;
-    break;
+    out.support = support->id;
   }
   return out;
 }
@@ -1478,19 +1490,8 @@ std::optional<Matrix3d> LevelOnSupport(const ObjectShape& s, const Matrix3d& R, 
     }
   }
   if (std::acos(std::clamp(from.dot(to), -1.0, 1.0)) > kLevelTilt) return std::nullopt;
-  for (const TrackEntity& e : entities) {
-    const bool solid =
-        std::any_of(solids.begin(), solids.end(), [&](const Solid& x) { return x.id == e.id; });
-    if (!solid && !IsPlate(e) && OverFootprint(e, p)) return std::nullopt;
-  }
-  const double lowest = p.z() - below;
-  for (const Solid& solid : solids) {
-    if (!solid.top || std::abs(lowest - *solid.top) > kLevelGap) continue;
-    const Vector3d q = solid.X_EW * p;
-    if (std::abs(q.x()) > solid.half.x() || std::abs(q.y()) > solid.half.y()) continue;
-    return Eigen::Quaterniond::FromTwoVectors(from, to).toRotationMatrix() * R;
-  }
-  return std::nullopt;
+  if (SupportUnder(p, p.z() - below, kLevelGap, solids, entities) == nullptr) return std::nullopt;
+  return Eigen::Quaterniond::FromTwoVectors(from, to).toRotationMatrix() * R;
 }
 
 LevelledOnSupport LevelOnSupports(const ObjectShape& shape, const std::vector<Solid>& solids,
