@@ -19,14 +19,20 @@ using internal::Solid;
 
 constexpr double kDeg = std::numbers::pi / 180;
 
+// An upright entity's box: its centre and extents.
+TrackEntity Upright(const char* id, const char* class_name, const Vector3d& centre,
+                    const Vector3d& size) {
+  TrackEntity e;
+  e.id = id;
+  e.class_name = class_name;
+  e.pose = core::SE3(core::SO3(), centre);
+  e.size = size;
+  return e;
+}
+
 // A table 0.8 x 0.6 m, its top at 0.7 m, centred at (0.5, 0, 0.35).
 TrackEntity TableEntity() {
-  TrackEntity table;
-  table.id = "table_0";
-  table.class_name = "table";
-  table.pose = core::SE3(core::SO3(), Vector3d(0.5, 0, 0.35));
-  table.size = Vector3d(0.8, 0.6, 0.7);
-  return table;
+  return Upright("table_0", "table", Vector3d(0.5, 0, 0.35), Vector3d(0.8, 0.6, 0.7));
 }
 
 Solid TableSolid() {
@@ -36,12 +42,7 @@ Solid TableSolid() {
 
 // A basket on the table: what lies over its footprint is in it, not on the table.
 TrackEntity Basket() {
-  TrackEntity basket;
-  basket.id = "basket_0";
-  basket.class_name = "basket";
-  basket.pose = core::SE3(core::SO3(), Vector3d(0.75, 0.15, 0.76));
-  basket.size = Vector3d(0.2, 0.2, 0.12);
-  return basket;
+  return Upright("basket_0", "basket", Vector3d(0.75, 0.15, 0.76), Vector3d(0.2, 0.2, 0.12));
 }
 
 ObjectShape Eraser() {
