@@ -49,8 +49,8 @@ std::optional<Eigen::Matrix3d> LevelOnSupport(const ObjectShape& shape, const Ei
 
 /// Turns every measured frame of `frames` (a box's full rotation, a cylinder's axis) that
 /// stands on one of `solids` level (LevelOnSupport); counts those it turned (not those level
-/// already). `entities`: the recording's entities, the
-/// solids among them (by id) and the others, whose footprints rule a support out.
+/// already). `entities`: the recording's entities, the solids among them (by id) and the
+/// others, whose footprints rule a support out.
 LevelledOnSupport LevelOnSupports(const ObjectShape& shape, const std::vector<Solid>& solids,
                                   const std::vector<TrackEntity>& entities,
                                   std::vector<TrackFrame>& frames);
