@@ -45,7 +45,7 @@ TrackEntity Basket() {
   return Upright("basket_0", "basket", Vector3d(0.75, 0.15, 0.76), Vector3d(0.2, 0.2, 0.12));
 }
 
-ObjectShape Eraser() {
+ObjectShape EraserBox() {
   ObjectShape eraser;
   eraser.kind = ObjectShape::Kind::kBox;
   eraser.size = Vector3d(0.15, 0.05, 0.04);
@@ -66,7 +66,7 @@ Matrix3d Tilted(double tilt) {
   return AngleAxisd(tilt, Vector3d(1, 2, 0).normalized()).toRotationMatrix() * yaw;
 }
 
-double Degrees(const Matrix3d& A, const Matrix3d& B) {
+double TurnDegrees(const Matrix3d& A, const Matrix3d& B) {
   return AngleAxisd(A.transpose() * B).angle() / kDeg;
 }
 
@@ -76,14 +76,15 @@ TEST(LevelOnSupportTest, ABoxTiltedOnTheTableIsTurnedLevel) {
   const std::vector<Solid> solids = {TableSolid()};
   const std::vector<TrackEntity> entities = {TableEntity()};
   const Matrix3d R = Tilted(8 * kDeg);
-  const auto level = LevelOnSupport(Eraser(), R, Vector3d(0.4, -0.1, 0.722), solids, entities);
+  const auto level = LevelOnSupport(EraserBox(), R, Vector3d(0.4, -0.1, 0.722), solids, entities);
   ASSERT_TRUE(level.has_value());
-  EXPECT_NEAR(Degrees(*level, Tilted(0)), 0, 1e-6);
-  EXPECT_NEAR(Degrees(*level, R), 8, 1e-6);
+  EXPECT_NEAR(TurnDegrees(*level, Tilted(0)), 0, 1e-6);
+  EXPECT_NEAR(TurnDegrees(*level, R), 8, 1e-6);
   // Already level: no turn.
-  const auto again = LevelOnSupport(Eraser(), *level, Vector3d(0.4, -0.1, 0.722), solids, entities);
+  const auto again =
+      LevelOnSupport(EraserBox(), *level, Vector3d(0.4, -0.1, 0.722), solids, entities);
   ASSERT_TRUE(again.has_value());
-  EXPECT_NEAR(Degrees(*again, *level), 0, 1e-6);
+  EXPECT_NEAR(TurnDegrees(*again, *level), 0, 1e-6);
 }
 
 TEST(LevelOnSupportTest, LiftedTooHighTiltedTooFarOrElsewhereItIsLeftAsFitted) {
@@ -91,20 +92,20 @@ TEST(LevelOnSupportTest, LiftedTooHighTiltedTooFarOrElsewhereItIsLeftAsFitted) {
   const std::vector<TrackEntity> entities = {TableEntity(), Basket()};
   const Matrix3d R = Tilted(8 * kDeg);
   // Its lowest point, level, within 1 cm of the top (either way) is still on it; 1.5 cm is not.
-  EXPECT_TRUE(LevelOnSupport(Eraser(), R, Vector3d(0.4, -0.1, 0.729), solids, entities));
-  EXPECT_TRUE(LevelOnSupport(Eraser(), R, Vector3d(0.4, -0.1, 0.711), solids, entities));
-  EXPECT_FALSE(LevelOnSupport(Eraser(), R, Vector3d(0.4, -0.1, 0.735), solids, entities));
+  EXPECT_TRUE(LevelOnSupport(EraserBox(), R, Vector3d(0.4, -0.1, 0.729), solids, entities));
+  EXPECT_TRUE(LevelOnSupport(EraserBox(), R, Vector3d(0.4, -0.1, 0.711), solids, entities));
+  EXPECT_FALSE(LevelOnSupport(EraserBox(), R, Vector3d(0.4, -0.1, 0.735), solids, entities));
   // Tilted by more than 0.35 rad: held on its edge, not lying on a face.
   EXPECT_FALSE(
-      LevelOnSupport(Eraser(), Tilted(25 * kDeg), Vector3d(0.4, -0.1, 0.72), solids, entities));
+      LevelOnSupport(EraserBox(), Tilted(25 * kDeg), Vector3d(0.4, -0.1, 0.72), solids, entities));
   // Beside the table, and in the basket on it (its floor is the support).
-  EXPECT_FALSE(LevelOnSupport(Eraser(), R, Vector3d(1.0, -0.1, 0.72), solids, entities));
-  EXPECT_FALSE(LevelOnSupport(Eraser(), R, Vector3d(0.75, 0.15, 0.72), solids, entities));
+  EXPECT_FALSE(LevelOnSupport(EraserBox(), R, Vector3d(1.0, -0.1, 0.72), solids, entities));
+  EXPECT_FALSE(LevelOnSupport(EraserBox(), R, Vector3d(0.75, 0.15, 0.72), solids, entities));
   // No solids (none named, or no horizontal top): nothing to stand on.
-  EXPECT_FALSE(LevelOnSupport(Eraser(), R, Vector3d(0.4, -0.1, 0.72), {}, entities));
+  EXPECT_FALSE(LevelOnSupport(EraserBox(), R, Vector3d(0.4, -0.1, 0.72), {}, entities));
   Solid wall = TableSolid();
   wall.top.reset();
-  EXPECT_FALSE(LevelOnSupport(Eraser(), R, Vector3d(0.4, -0.1, 0.72), {wall}, entities));
+  EXPECT_FALSE(LevelOnSupport(EraserBox(), R, Vector3d(0.4, -0.1, 0.72), {wall}, entities));
 }
 
 // A can upright (either end down) or on its side: its axis turned straight up (or down) or
@@ -149,13 +150,13 @@ TEST(LevelOnSupportTest, TheFramesOnTheTableAreTurnedAndCounted) {
     f.measured = k != 4;
     frames.push_back(f);
   }
-  const LevelledOnSupport levelled = LevelOnSupports(Eraser(), solids, entities, frames);
+  const LevelledOnSupport levelled = LevelOnSupports(EraserBox(), solids, entities, frames);
   EXPECT_EQ(levelled.frames, 2);
   EXPECT_NEAR(levelled.max_turn / kDeg, 8, 1e-6);
-  EXPECT_NEAR(Degrees(frames[1].orientation->toRotationMatrix(), Tilted(0)), 0, 1e-6);
-  EXPECT_NEAR(Degrees(frames[2].orientation->toRotationMatrix(), Tilted(0)), 0, 1e-6);
-  EXPECT_NEAR(Degrees(frames[3].orientation->toRotationMatrix(), Tilted(5 * kDeg)), 0, 1e-9);
-  EXPECT_NEAR(Degrees(frames[4].orientation->toRotationMatrix(), Tilted(4 * kDeg)), 0, 1e-9);
+  EXPECT_NEAR(TurnDegrees(frames[1].orientation->toRotationMatrix(), Tilted(0)), 0, 1e-6);
+  EXPECT_NEAR(TurnDegrees(frames[2].orientation->toRotationMatrix(), Tilted(0)), 0, 1e-6);
+  EXPECT_NEAR(TurnDegrees(frames[3].orientation->toRotationMatrix(), Tilted(5 * kDeg)), 0, 1e-9);
+  EXPECT_NEAR(TurnDegrees(frames[4].orientation->toRotationMatrix(), Tilted(4 * kDeg)), 0, 1e-9);
   EXPECT_EQ(frames[2].position, Vector3d(0.4, -0.1, 0.722));  // the centre stays
 
   TrackFrame can;
