@@ -12,17 +12,18 @@
 #                                     pads (closed loop, local tape 58 of 60 against 50 before;
 #                                     docs/perception.md). SCRIPTED=1: every track from the
 #                                     generator. For the tasks in KEEP_TRACKS (default
-#                                     tape_placement pouring) the committed track is kept as it is
-#                                     and only its skill prepared again (byte for byte the bundled
-#                                     one). The bundled pouring track is the recovery of the seed-1
-#                                     recording by the code of 97f1fc7 (2026-12-21), the tape's by
-#                                     that of b484646 (2026-12-24). The present code
-#                                     recovers both recordings a little more accurately, but the
-#                                     skills prepared from them did worse in the closed loop (S5
-#                                     seeds 0 and 60: 93 of 120 against 105; the tape: more drops
-#                                     at its grasp in L1, 24 of 180 trials against 12);
-#                                     docs/perception.md, "From video to skill". KEEP_TRACKS=""
-#                                     recovers every FROM_VIDEO task anew.
+#                                     can_disposal tape_placement pouring) the committed track is
+#                                     kept as it is and only its skill prepared again (byte for
+#                                     byte the bundled one). The bundled pouring track is the
+#                                     recovery of the seed-1 recording by the code of 97f1fc7
+#                                     (2026-12-21), the can's and the tape's by that of b484646
+#                                     (2026-12-24). The present code recovers those recordings a
+#                                     little more accurately, but the skills prepared from them did
+#                                     worse downstream: S5 seeds 0 and 60, 93 of 120 against 105;
+#                                     the tape, more drops at its grasp in L1 (24 of 180 trials
+#                                     against 12); the can, four of the planner's tests
+#                                     (wholebody_test) fail on it — docs/perception.md, "From video
+#                                     to skill". KEEP_TRACKS="" recovers every FROM_VIDEO task anew.
 #   assets/skills/<task>.skill.json   their prepared skills (saki prepare, heuristic proposer)
 #   docs/schemas/<format>.schema.json the published JSON Schemas (saki schema)
 # About 2 minutes on 2 cores (recording and recovery).
@@ -35,7 +36,7 @@ SAKI=${1:-build/bin/saki}
 SEED=1
 RECORDINGS=${RECORDINGS:-out/recordings}
 FROM_VIDEO=${FROM_VIDEO:-can_disposal tape_placement wiping pouring}
-KEEP_TRACKS=${KEEP_TRACKS-tape_placement pouring}
+KEEP_TRACKS=${KEEP_TRACKS-can_disposal tape_placement pouring}
 declare -A OBJECT=([can_disposal]=can_0 [tape_placement]=tape_0 [wiping]=eraser_0 [pouring]=cup_0)
 for task in can_disposal tape_placement wiping pouring; do
   if [[ "${SCRIPTED:-0}" != 1 && " $KEEP_TRACKS " == *" $task "* ]]; then
