@@ -1329,21 +1329,23 @@ constexpr double kSupportGap = 0.02;  // [m]
 constexpr double kRestingTilt = 0.5;  // [rad]
 
 // The rotation nearest to R in which the object rests on a horizontal surface: a box on the
-// face whose normal points most downward, a cylinder upright (either end down) or on its side.
-std::optional<Matrix3d> RestingRotation(const ObjectShape& s, const Matrix3d& R) {
+// face whose normal points most downward, a cylinder upright (either end down) or on its side;
+// none when that turns it by more than `max_tilt` (below π/4).
+std::optional<Matrix3d> RestingRotation(const ObjectShape& s, const Matrix3d& R,
+                                        double max_tilt = kRestingTilt) {
   auto Turned = [&](const Vector3d& from, const Vector3d& to) -> Matrix3d {
     return Eigen::Quaterniond::FromTwoVectors(from, to).toRotationMatrix() * R;
   };
   const Vector3d down = -Vector3d::UnitZ();
   if (s.kind == ObjectShape::Kind::kBox) {
     const Vector3d face = FaceToward(R, down);
-    if (std::acos(std::min(1.0, face.dot(down))) > kRestingTilt) return std::nullopt;
+    if (std::acos(std::min(1.0, face.dot(down))) > max_tilt) return std::nullopt;
     return Turned(face, down);
   }
   const Vector3d a = R.col(2);
   const double tilt = std::acos(std::min(1.0, std::abs(a.z())));
-  if (tilt <= kRestingTilt) return Turned(a, a.z() >= 0 ? Vector3d(-down) : down);
-  if (M_PI / 2 - tilt <= kRestingTilt) {
+  if (tilt <= max_tilt) return Turned(a, a.z() >= 0 ? Vector3d(-down) : down);
+  if (M_PI / 2 - tilt <= max_tilt) {
     return Turned(a, Vector3d(a.x(), a.y(), 0).normalized());
   }
   return std::nullopt;
@@ -1466,32 +1468,21 @@ std::optional<Pose> FlushOnPlate(const ObjectShape& s, const Pose& p,
 
 namespace internal {
 
+// RestingRotation tells upright from lying by the tilt limit.
+static_assert(kLevelTilt < std::numbers::pi / 4 && kRestingTilt < std::numbers::pi / 4);
+
 std::optional<Matrix3d> LevelOnSupport(const ObjectShape& s, const Matrix3d& R, const Vector3d& p,
                                        const std::vector<Solid>& solids,
                                        const std::vector<TrackEntity>& entities) {
-  const Vector3d up = Vector3d::UnitZ();
-  Vector3d from, to;  // R's direction that is turned, and where to
-  double below = 0;   // [m] from the centre down to the lowest point, level
-  if (s.kind == ObjectShape::Kind::kBox) {
-    int axis = 0;
-    from = FaceToward(R, -up, &axis);
-    to = -up;
-    below = 0.5 * s.size[axis];
-  } else {
-    const Vector3d a = R.col(2);
-    const double tilt = std::acos(std::min(1.0, std::abs(a.z())));
-    from = a;
-    if (tilt <= M_PI / 4) {  // upright (either end down)
-      to = a.z() >= 0 ? up : Vector3d(-up);
-      below = 0.5 * s.size.y();
-    } else {  // on its side
-      to = Vector3d(a.x(), a.y(), 0).normalized();
-      below = s.size.x();
-    }
-  }
-  if (std::acos(std::clamp(from.dot(to), -1.0, 1.0)) > kLevelTilt) return std::nullopt;
+  const std::optional<Matrix3d> level = RestingRotation(s, R, kLevelTilt);
+  if (!level) return std::nullopt;
+  // How far the level object reaches below its centre (its support function along -z).
+  const Vector3d z = level->row(2).transpose();  // the world's z in the object frame
+  const double below = s.kind == ObjectShape::Kind::kBox
+                           ? 0.5 * s.size.dot(z.cwiseAbs())
+                           : 0.5 * s.size.y() * std::abs(z.z()) + s.size.x() * z.head<2>().norm();
   if (SupportUnder(p, p.z() - below, kLevelGap, solids, entities) == nullptr) return std::nullopt;
-  return Eigen::Quaterniond::FromTwoVectors(from, to).toRotationMatrix() * R;
+  return level;
 }
 
 LevelledOnSupport LevelOnSupports(const ObjectShape& shape, const std::vector<Solid>& solids,
