@@ -352,6 +352,16 @@ TEST(DemoRecordingSlowTest, RecoveredCupIsSetDownWhereItThenRests) {
   EXPECT_LT(std::abs(last.position.z() - rec.truth.frames.back().position.z()), 0.003);
 }
 
+// [deg] The angle between two box rotations, up to the box's half turns (its fits may be any).
+double BoxAngleDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+  double best = a.angularDistance(b);
+  for (int axis = 0; axis < 3; ++axis) {
+    const Eigen::Quaterniond half(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::Unit(axis)));
+    best = std::min(best, a.angularDistance(b * half));
+  }
+  return best * 180 / std::numbers::pi;
+}
+
 // The eraser (a 15 x 5 x 4 cm box): lying on the table, its 5 and 4 cm sides look alike to its
 // points and outline, but rolled the wrong way its fit sinks ~1 cm into the table, which is solid
 // (RecoverOptions::solid_classes); pressed on the wall board, mostly under the hand, only its
@@ -435,16 +445,23 @@ TEST(DemoRecordingSlowTest, RecoveredEraserTrackWithinOneCentimetreAndFiveDegree
               r.turned.added, r.turned.chosen);
   EXPECT_LE(r.turned.added, 6 * r.turned.frames_strained);
   EXPECT_LE(r.turned.chosen, r.turned.added);
-}
-
-// [deg] The angle between two box rotations, up to the box's half turns (its fits may be any).
-double BoxAngleDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  double best = a.angularDistance(b);
-  for (int axis = 0; axis < 3; ++axis) {
-    const Eigen::Quaterniond half(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::Unit(axis)));
-    best = std::min(best, a.angularDistance(b * half));
+  // Standing on a support (step 9): until the hand moves it, the eraser stands on the table, and
+  // the frames the hand already touches there read level — within 1.5 deg of the truth (0.47 deg
+  // at most here; 3.0 deg with RecoverOptions::level_on_supports off: the fits tilted).
+  std::printf("  standing on a support: %d frames turned level, by %.1f deg at most\n",
+              r.levelled.frames, r.levelled.max_turn * 180 / std::numbers::pi);
+  EXPECT_GT(r.levelled.frames, 0);
+  const Eigen::Vector3d rest = truth.frames.front().position;
+  int resting = 0;
+  for (const perception::TrackFrame& f : r.track.frames) {
+    if (!f.measured) continue;
+    for (const perception::TrackFrame& g : truth.frames) {
+      if (std::abs(g.t - f.t) > 1e-6 || (g.position - rest).norm() > 0.001) continue;
+      ++resting;
+      EXPECT_LT(BoxAngleDeg(*f.orientation, *g.orientation), 1.5) << "at " << f.t << " s";
+    }
   }
-  return best * 180 / std::numbers::pi;
+  EXPECT_GE(resting, 5);
 }
 
 // A fast turn (docs/perception.md, step 4, turned starts): in wiping seed 19 the hand turns the
@@ -453,7 +470,8 @@ double BoxAngleDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
 // (18.7 deg RMSE). Fits from turned starts, which the data prefers by far, are candidates there;
 // the path chose them in four frames of the turn, and the frames of the turn that disagree with
 // their neighbours are then let go and bridged (step 8): no measured frame is more than 15 deg
-// off (10.2 deg at most, 4.65 deg RMSE, on 2026-12-24's machine).
+// off (10.2 deg at most, 4.65 deg RMSE on 2026-12-24's machine; 4.22 deg since standing on a
+// support, step 9).
 TEST(DemoRecordingSlowTest, RecoveredEraserThroughAFastTurn) {
   const Recovered rec = RecordAndRecover("wiping", 19, "eraser_0", 30);
   const perception::Recovery& r = rec.recovery;
