@@ -342,6 +342,8 @@ InvocationProblem BuildInvocationProblem(const robot::Model& model,
           options.retreat_distance * Smooth01(back_total > 0 ? std::max(0.0, 2 * u - 1) : u);
       held.position = release_at + Vector3d(0, 0, up);
       FrameGoal g = GoalFromArmTarget(A + M - 1 + i, tcp_frame, held, r, options.tcp_weight);
+      g.allowance = options.retreat_allowance * u;
+      g.angle_allowance = options.retreat_angle_allowance * u;
       // The held point is `back` ahead of the TCP; the orientation points keep their offsets
       // from it (only directions matter).
       for (int p = g.count - 1; p >= 0; --p) g.in_frame[p] += Vector3d(0, 0, back);

@@ -32,6 +32,14 @@ struct BuildOptions {
   /// [m] after a set-down (InvocationTargets::set_down), first back along the TCP's own approach
   /// axis, whatever spin the solve chose, before the lift (the palm does not drag the object)
   double retreat_back = 0.06;
+  /// [m, rad] how far the retreat's last TCP target may be missed, in position and in
+  /// orientation, beyond the solve's tolerances (FrameGoal::allowance; linearly less before, none
+  /// at the release): its first samples take the fingers off what they released, the rest only
+  /// take them clear. A release at the edge of reach (L1's tape into the basket on the far table)
+  /// leaves the arm about a centimetre short of rising the whole retreat_distance straight up, and
+  /// 0.11 rad turned, unless the chassis drives into the table.
+  double retreat_allowance = 0.015;
+  double retreat_angle_allowance = 0.15;
   double object_weight = 300;  ///< [1/m] object point residuals
   double tcp_weight = 300;     ///< [1/m] TCP point residuals
   double axis_radius = 0.2;    ///< [m] object-frame distance of the points that carry orientation

@@ -44,12 +44,13 @@ struct Fields<wholebody::PlanSummary> {
           Integer{.min = 0});
     f.Add("total_cost", &S::total_cost, "final cost", Number{.min = 0});
     f.Add("cost", &S::cost, "final cost per term");
-    f.Add("max_position_error", &S::max_position_error, "[m] over object and TCP goals",
+    f.Add("max_position_error", &S::max_position_error,
+          "[m] over object and TCP goals, beyond each goal's allowance (the retreat's)",
           Number{.min = 0});
     f.Add("max_position_sample", &S::max_position_sample, "its path sample, or -1",
           Integer{.min = -1});
-    f.Add("max_angle_error", &S::max_angle_error, "[rad] over constrained orientations",
-          Number{.min = 0});
+    f.Add("max_angle_error", &S::max_angle_error,
+          "[rad] over constrained orientations, beyond each goal's allowance", Number{.min = 0});
     f.Add("max_angle_sample", &S::max_angle_sample, "its path sample, or -1", Integer{.min = -1});
     f.Add("max_penetration", &S::max_penetration, "[m] deepest robot part inside an entity",
           Number{.min = 0});

@@ -82,6 +82,10 @@ void Problem::Validate() const {
     SAKI_THROW_UNLESS(g.sample >= 0 && g.sample < K(), where + ": sample out of range");
     SAKI_THROW_UNLESS(g.count >= 1 && g.count <= 4, where + ": needs 1 to 4 points");
     SAKI_THROW_UNLESS(std::isfinite(g.weight) && g.weight >= 0, where + ": bad weight");
+    SAKI_THROW_UNLESS(std::isfinite(g.allowance) && g.allowance >= 0 &&
+                          std::isfinite(g.angle_allowance) && g.angle_allowance >= 0,
+                      where + ": bad allowance " + std::to_string(g.allowance) + " m, " +
+                          std::to_string(g.angle_allowance) + " rad");
     for (int p = 0; p < g.count; ++p) {
       SAKI_THROW_UNLESS(g.in_frame[p].allFinite() && g.target[p].allFinite(),
                         where + ": point " + std::to_string(p) + " is not finite");

@@ -60,6 +60,12 @@ struct FrameGoal {
   std::array<Eigen::Vector3d, 4> target = in_frame;  ///< where they should be, world
   double weight = 1.0;                               ///< [1/m]
   Term term = Term::kObject;
+  /// [m] how far the origin may miss its target, and [rad] how far the orientation may turn from
+  /// it, before the miss counts as an error (MeasureErrors): 0 for the demonstration's targets;
+  /// the retreat's later samples, the robot's own way clear of what it released, allow some
+  /// (BuildOptions::retreat_allowance). The cost does not see them.
+  double allowance = 0;
+  double angle_allowance = 0;
 };
 
 /// A collision sphere fixed in a robot body.

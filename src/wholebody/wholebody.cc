@@ -117,6 +117,48 @@ std::vector<VectorXd> SolveProblem(const InvocationProblem& ip, const SolverOpti
   return z;
 }
 
+// The penalty continuation (SolveOptions::clearance_rounds): a path `z` that meets the targets
+// (from `first_sample` on) with a robot part deeper than the penetration tolerance inside an
+// entity or its own body is solved on with the clearance and self-clearance weights multiplied by
+// clearance_growth, round after round, until it is clear or the rounds are spent. Returns the
+// rounds taken (0: nothing to do). The report's iterations and evaluations gain every round's;
+// its costs are then at the problem's own weights.
+int RaiseClearance(const InvocationProblem& ip, const SolverOptions& options,
+                   const SolveOptions& solve, int first_sample, std::vector<VectorXd>* z,
+                   SolverReport* report) {
+  auto in_collision_only = [&] {
+    Summary measured;
+    MeasureErrors(ip, *z, &measured, first_sample);
+    return measured.max_penetration > solve.penetration_tolerance &&
+           measured.max_position_error <= solve.position_tolerance &&
+           measured.max_angle_error <= solve.angle_tolerance;
+  };
+  if (solve.clearance_rounds <= 0 || !in_collision_only()) return 0;
+  // The evaluator reads the weights of the problem it was built on at every evaluation: a copy
+  // whose weights grow, with its own solver.
+  InvocationProblem raised = ip;
+  BandedSolver solver(raised.problem);
+  VectorXd x = solver.evaluator().Pack(*z);
+  int rounds = 0;
+  while (rounds < solve.clearance_rounds) {
+    ++rounds;
+    raised.problem.weights.clearance *= solve.clearance_growth;
+    raised.problem.weights.self_clearance *= solve.clearance_growth;
+    const SolverReport r = solver.Solve(&x, options);
+    report->iterations += r.iterations;
+    report->cost_evaluations += r.cost_evaluations;
+    report->jacobian_evaluations += r.jacobian_evaluations;
+    report->factorizations += r.factorizations;
+    report->converged = r.converged;
+    report->reason = r.reason;
+    solver.evaluator().Unpack(x, z);
+    if (!in_collision_only()) break;
+  }
+  raised.problem.weights = ip.problem.weights;
+  report->final_cost = solver.evaluator().Evaluate(x, &report->cost);
+  return rounds;
+}
+
 }  // namespace
 
 void SeedSequentially(Problem* problem, const SolverOptions& options) {
@@ -199,7 +241,7 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
     if (g.sample < first_sample || (g.term != Term::kObject && g.term != Term::kTcp)) continue;
     const core::SE3 X = model.Pose(g.frame, z[g.sample]);
     const Vector3d origin = X * g.in_frame[0];
-    const double e = (origin - g.target[0]).norm();
+    const double e = std::max(0.0, (origin - g.target[0]).norm() - g.allowance);
     if (e > summary->max_position_error) {
       summary->max_position_error = e;
       summary->max_position_sample = g.sample;
@@ -208,7 +250,7 @@ void MeasureErrors(const InvocationProblem& ip, const std::vector<VectorXd>& z, 
       const Vector3d a = X * g.in_frame[p] - origin, b = g.target[p] - g.target[0];
       if (a.norm() < 1e-12 || b.norm() < 1e-12) continue;
       const double c = std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0);
-      const double angle = std::acos(c);
+      const double angle = std::max(0.0, std::acos(c) - g.angle_allowance);
       if (angle > summary->max_angle_error) {
         summary->max_angle_error = angle;
         summary->max_angle_sample = g.sample;
@@ -459,6 +501,10 @@ InvocationPlan Solve(const robot::Model& model, const grounding::InvocationTarge
   double t_build = 0, t_seed = 0, t_solve = 0, t_measure = 0;
   SolverOptions path_solver = options.solver;
   path_solver.presumed_rejections = options.path_presumed_rejections;
+  // The candidates that met their targets with a robot part in the scene, by the stage (one
+  // call of try_offsets) that tried them: the rescue's, when no candidate is feasible.
+  std::vector<std::pair<int, InvocationPlan>> colliding;
+  int stage = 0;
   auto try_offsets = [&](const std::vector<double>& offsets, const BuildOptions& build) {
     for (const double offset : offsets) {
       InvocationPlan candidate;
@@ -498,12 +544,16 @@ InvocationPlan Solve(const robot::Model& model, const grounding::InvocationTarge
       candidate.summary.base_yaw = toward + offset;
       candidate.summary.time_scale = build.time_scale;
       ++tried;
+      if (candidate.summary.status == Status::kInCollision && options.clearance_rounds > 0) {
+        colliding.push_back({stage, candidate});
+      }
       if (!have || Better(candidate.summary, best.summary)) {
         best = std::move(candidate);
         best_timed = timed;
         have = true;
       }
     }
+    ++stage;
   };
   // Every heading, guided then unguided, at one pace (BuildOptions::time_scale).
   auto try_pace = [&](const BuildOptions& build) {
@@ -523,6 +573,35 @@ InvocationPlan Solve(const robot::Model& model, const grounding::InvocationTarge
     BuildOptions build = options.build;
     build.time_scale *= slower;
     try_pace(build);
+  }
+  // The rescue: no candidate is feasible, and some met their targets in collision (the penalty
+  // traded a few centimetres of the chassis in a table for a few millimetres of reach). They are
+  // solved on with the clearance raised (RaiseClearance), stage by stage in the order tried,
+  // until a stage gives a feasible one; the best is kept.
+  for (std::size_t i = 0; i < colliding.size() && best.summary.status != Status::kOk;) {
+    const int this_stage = colliding[i].first;
+    for (; i < colliding.size() && colliding[i].first == this_stage; ++i) {
+      InvocationPlan& candidate = colliding[i].second;
+      const auto t0 = std::chrono::steady_clock::now();
+      SolverReport report;
+      report.iterations = candidate.summary.iterations;
+      report.cost_evaluations = candidate.summary.cost_evaluations;
+      report.jacobian_evaluations = candidate.summary.jacobian_evaluations;
+      report.factorizations = candidate.summary.factorizations;
+      candidate.summary.clearance_rounds =
+          RaiseClearance(candidate.problem, options.solver, options, 0, &candidate.z, &report);
+      t_solve += Seconds(t0);
+      if (candidate.summary.clearance_rounds == 0) continue;  // (judged in collision: not so)
+      const auto t1 = std::chrono::steady_clock::now();
+      MeasureErrors(candidate.problem, candidate.z, &candidate.summary);
+      Judge(candidate.problem, report, options, &candidate.summary);
+      t_measure += Seconds(t1);
+      ++tried;
+      if (Better(candidate.summary, best.summary)) {
+        best = std::move(candidate);
+        best_timed = false;
+      }
+    }
   }
   best.summary.candidates_tried = tried;
   const auto t_retime = std::chrono::steady_clock::now();
@@ -587,6 +666,12 @@ InvocationPlan Replan(const robot::Model& model, const InvocationPlan& source,
     solver.max_iterations = std::min(solver.max_iterations, options.replan_iterations);
   }
   out.z = SolveProblem(out.problem, solver, &report);
+  // The continuation only where the replan runs to convergence: a capped one (the executive's
+  // real-time tick) is judged as it is and run uncapped when it falls short.
+  if (options.replan_iterations == 0) {
+    out.summary.clearance_rounds =
+        RaiseClearance(out.problem, solver, options, boundary + 1, &out.z, &report);
+  }
   out.summary.solve_seconds = Seconds(t0);
   out.summary.base_yaw = source.summary.base_yaw;
   out.summary.time_scale = source.summary.time_scale;

@@ -40,9 +40,11 @@ struct Summary {
   int cost_evaluations = 0, jacobian_evaluations = 0, factorizations = 0;  ///< of the kept one
   std::array<double, kTermCount> cost{};
   double total_cost = 0;
-  double max_position_error = 0;  ///< [m] over object and TCP goals
+  /// [m] over object and TCP goals, beyond each goal's FrameGoal::allowance (only the retreat's
+  /// later samples have one)
+  double max_position_error = 0;
   int max_position_sample = -1;
-  double max_angle_error = 0;  ///< [rad] over constrained orientation components
+  double max_angle_error = 0;  ///< [rad] over constrained orientation components, likewise
   int max_angle_sample = -1;
   double max_penetration = 0;  ///< [m] deepest robot sphere inside a scene box (0: none)
   int max_penetration_sample = -1;
@@ -52,7 +54,10 @@ struct Summary {
   /// (RetimeResult::start_excursion; above SolveOptions::max_start_excursion the robot cannot
   /// follow it: kTimingInfeasible when the plan is otherwise ok); 0 for other plans.
   double start_excursion = 0;
-  int candidates_tried = 0;
+  int candidates_tried = 0;  ///< the rescue's included (SolveOptions::clearance_rounds)
+  /// Rounds of raised clearance the kept candidate took (SolveOptions::clearance_rounds): 0 for
+  /// a candidate feasible as first solved.
+  int clearance_rounds = 0;
   /// The kept candidate guides its free approach onto the approach line (BuildOptions::
   /// guide_samples); false: the unguided fallback, tried when no guided candidate was feasible
   /// (without the line guides; a rim grasp's spin guides over the straight final approach stay).
@@ -95,6 +100,16 @@ struct SolveOptions {
   double position_tolerance = 0.005;     ///< [m] beyond this a target is unreachable
   double angle_tolerance = 0.05;         ///< [rad]
   double penetration_tolerance = 0.005;  ///< [m] deeper robot–scene overlap is a collision
+  /// Clearance is a penalty (Weights::clearance), traded against the targets: a path can meet
+  /// its targets with a robot part deeper than `penetration_tolerance` inside an entity (or its
+  /// own body). When no candidate of Solve is feasible, those candidates are solved on from
+  /// where they ended with the clearance weights multiplied by `clearance_growth`, up to
+  /// `clearance_rounds` times, until they are clear (a penalty continuation; a target may then
+  /// be missed instead, and the candidate is judged on that) — stage by stage (a pace, guided
+  /// or not, its headings) in the order tried, the best feasible kept. A replan run to
+  /// convergence (replan_iterations 0) gets the same. 0 rounds: off.
+  int clearance_rounds = 3;
+  double clearance_growth = 4.0;
   /// [s] the plan comes to rest at each gripper command after its start and waits this long
   /// for the fingers before it moves on.
   double gripper_dwell = 0.5;

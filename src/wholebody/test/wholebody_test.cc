@@ -208,23 +208,32 @@ TEST(SolveTest, ReachableTargetSetsAreMetFromTheDefaultPosture) {
 }
 
 // The bundled can disposal solved from home, and its destination shifted by `shift` from a
-// boundary a third into the transfer (what the executive's replans revise).
+// boundary a third into the transfer (what the executive's replans revise): the targets
+// retargeted, and in `scene` the bin moved with them (the executive replans in its estimator's
+// scene, where the bin's new estimate moved the targets).
 struct CanRevision {
   Task task;
   InvocationPlan source;
   grounding::RetargetResult revised;
   int boundary = 0;
+  scene::Scene scene;  ///< the revised scene
 };
 // `along`: where the boundary lies, as a fraction of the target samples (during the transfer).
 CanRevision ReviseCanDisposal(const Eigen::Vector2d& shift, const SolveOptions& options = {},
                               double along = 1.0 / 3) {
   const robot::Model& model = testing::BundledRobot();
-  CanRevision r{Compile("s4"), {}, {}, 0};
+  CanRevision r{Compile("s4"), {}, {}, 0, {}};
   const grounding::InvocationTargets& targets = r.task.targets.invocations.front();
   r.source = Solve(model, targets, r.task.scene, model.HomeConfiguration(), options);
   const int j_b = static_cast<int>(along * static_cast<double>(targets.samples.size()));
   r.revised = grounding::Retarget(targets, targets.samples[j_b].s, shift);
   r.boundary = r.source.problem.first_transport + j_b;
+  std::vector<scene::Entity> entities = r.task.scene.entities();
+  for (scene::Entity& e : entities) {
+    if (e.id != "bin_1") continue;
+    e.estimate.pose = core::SE3::Translation(Vector3d(shift.x(), shift.y(), 0)) * e.estimate.pose;
+  }
+  r.scene = scene::Scene(std::move(entities));
   return r;
 }
 
@@ -245,13 +254,13 @@ TEST(ReplanTest, KeepsTheSourcePlanUpToTheBoundaryBitForBit) {
   // ReplanTest.AMotionTheRevisedPathCannotAbsorbIsReported; here it is not.
   SolveOptions options;
   options.max_start_excursion = std::numeric_limits<double>::infinity();
-  InvocationPlan replan = Replan(model, source, revised.targets, task.scene, boundary, options);
+  InvocationPlan replan = Replan(model, source, revised.targets, rev.scene, boundary, options);
   std::printf("replan: %s, %d iterations, %.2f ms\n", replan.summary.message.c_str(),
               replan.summary.iterations, 1e3 * replan.summary.seconds);
   if (replan.summary.status == Status::kNotConverged) {
     SolveOptions uncapped = options;
     uncapped.replan_iterations = 0;
-    replan = Replan(model, source, revised.targets, task.scene, boundary, uncapped);
+    replan = Replan(model, source, revised.targets, rev.scene, boundary, uncapped);
     std::printf("uncapped replan: %s, %d iterations, %.2f ms\n", replan.summary.message.c_str(),
                 replan.summary.iterations, 1e3 * replan.summary.seconds);
   }
@@ -307,7 +316,7 @@ TEST(ReplanTest, AMotionTheRevisedPathCannotAbsorbIsReported) {
   const int boundary = rev.boundary;
   uncapped.replan_iterations = 0;
   const InvocationPlan replan =
-      Replan(model, rev.source, rev.revised.targets, rev.task.scene, boundary, uncapped);
+      Replan(model, rev.source, rev.revised.targets, rev.scene, boundary, uncapped);
   std::printf("replan: %s\n", replan.summary.message.c_str());
   EXPECT_EQ(replan.summary.status, Status::kTimingInfeasible);
   EXPECT_THAT(replan.summary.message,
@@ -317,17 +326,16 @@ TEST(ReplanTest, AMotionTheRevisedPathCannotAbsorbIsReported) {
   EXPECT_GT(replan.summary.start_excursion, uncapped.max_start_excursion);
   // Allowed any excursion, the same replan is ok: only the timing judgement differs.
   uncapped.max_start_excursion = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(Replan(model, rev.source, rev.revised.targets, rev.task.scene, boundary, uncapped)
-                .summary.status,
-            Status::kOk);
+  EXPECT_EQ(
+      Replan(model, rev.source, rev.revised.targets, rev.scene, boundary, uncapped).summary.status,
+      Status::kOk);
 }
 
 // A destination moved beyond what the path can reach from the boundary (the bin 0.5 m away): the
 // replan is `unreachable` and names the sample and the shortfall; its summary still says how far
 // its first segment strays (measured, not the default 0: the executive adopts a short replan only
-// when it is followable, clear and nearer to the revised targets than its source — this one, with
-// the chassis in the bin, it would not), and the source, measured against the revised targets, is
-// farther from them than the replan.
+// when it is followable, clear and nearer to the revised targets than its source), and the source,
+// measured against the revised targets, is farther from them than the replan.
 TEST(ReplanTest, AnUnreachableRevisionIsReportedWithItsTimingAndIsNearerThanItsSource) {
   const robot::Model& model = testing::BundledRobot();
   const CanRevision rev = ReviseCanDisposal(Eigen::Vector2d(0.5, 0.0));
@@ -335,7 +343,7 @@ TEST(ReplanTest, AnUnreachableRevisionIsReportedWithItsTimingAndIsNearerThanItsS
   SolveOptions options;
   options.replan_iterations = 0;  // to convergence, as the executive does after a real-time one
   const InvocationPlan replan =
-      Replan(model, rev.source, rev.revised.targets, rev.task.scene, rev.boundary, options);
+      Replan(model, rev.source, rev.revised.targets, rev.scene, rev.boundary, options);
   std::printf("replan: %s, first segment excursion %.4f\n", replan.summary.message.c_str(),
               replan.summary.start_excursion);
   EXPECT_EQ(replan.summary.status, Status::kUnreachable);
@@ -363,11 +371,10 @@ TEST(ReplanTest, WithTheReserveAndContinuityTheRevisionsAreFollowable) {
       ASSERT_EQ(rev.source.summary.status, Status::kOk) << rev.source.summary.message;
       SolveOptions options;
       InvocationPlan replan =
-          Replan(model, rev.source, rev.revised.targets, rev.task.scene, rev.boundary, options);
+          Replan(model, rev.source, rev.revised.targets, rev.scene, rev.boundary, options);
       if (replan.summary.status == Status::kNotConverged) {
         options.replan_iterations = 0;
-        replan =
-            Replan(model, rev.source, rev.revised.targets, rev.task.scene, rev.boundary, options);
+        replan = Replan(model, rev.source, rev.revised.targets, rev.scene, rev.boundary, options);
       }
       std::printf("shift (%+.2f, %+.2f): %s\n", dx, dy, replan.summary.message.c_str());
       ++total;
@@ -393,7 +400,8 @@ TEST(ReplanTest, WithTheReserveAndContinuityTheRevisionsAreFollowable) {
 }
 
 // A replan takes at most SolveOptions::replan_iterations; replanning again from its result (the
-// executive's next tick) improves it further, and an uncapped replan runs to convergence.
+// executive's next tick) improves it further, tick by tick until the revision is met, and an
+// uncapped replan runs to convergence.
 TEST(ReplanTest, RealTimeIterationsImproveTickByTick) {
   const robot::Model& model = testing::BundledRobot();
   // 4 / -3 cm: with the bundled can skill of 2026-12-19 the -5 / 4 cm revision used before cannot
@@ -403,34 +411,45 @@ TEST(ReplanTest, RealTimeIterationsImproveTickByTick) {
   const int boundary = rev.boundary;
   SolveOptions one;
   one.replan_iterations = 1;
-  const InvocationPlan first =
-      Replan(model, rev.source, rev.revised.targets, rev.task.scene, boundary, one);
-  const InvocationPlan second =
-      Replan(model, first, rev.revised.targets, rev.task.scene, boundary, one);
-  // Run to convergence the path moves farther from the source's than two ticks do; whether the
+  // Two ticks at least; one iteration may leave a 4-6 cm revision some millimetres short (the
+  // executive then runs it to convergence), and the following ticks meet it (with the can skill
+  // bundled on 2026-12-24 the first already does; with the one recovered from the same recording
+  // by that day's perception, the fourth).
+  constexpr int kTicks = 5;
+  std::vector<InvocationPlan> ticks;
+  ticks.push_back(Replan(model, rev.source, rev.revised.targets, rev.scene, boundary, one));
+  while (ticks.size() < 2 ||
+         (ticks.back().summary.status != Status::kOk && static_cast<int>(ticks.size()) < kTicks)) {
+    ticks.push_back(Replan(model, ticks.back(), rev.revised.targets, rev.scene, boundary, one));
+  }
+  // Run to convergence the path moves farther from the source's than the ticks do; whether the
   // robot's motion at the boundary can be absorbed is judged in AMotionTheRevisedPathCannot...
   SolveOptions uncapped;
   uncapped.replan_iterations = 0;
   uncapped.max_start_excursion = std::numeric_limits<double>::infinity();
   const InvocationPlan full =
-      Replan(model, rev.source, rev.revised.targets, rev.task.scene, boundary, uncapped);
-  std::printf("replan cost: one iteration %.6f, two ticks %.6f, converged %.6f (%d iterations)\n",
-              first.summary.total_cost, second.summary.total_cost, full.summary.total_cost,
+      Replan(model, rev.source, rev.revised.targets, rev.scene, boundary, uncapped);
+  std::printf("replan cost by tick:");
+  for (const InvocationPlan& t : ticks) std::printf(" %.6f", t.summary.total_cost);
+  std::printf("; converged %.6f (%d iterations)\n", full.summary.total_cost,
               full.summary.iterations);
-  EXPECT_LE(first.summary.iterations, 1);
-  EXPECT_LE(second.summary.iterations, 1);
-  EXPECT_LT(second.summary.total_cost, first.summary.total_cost);
+  for (std::size_t i = 0; i < ticks.size(); ++i) {
+    EXPECT_LE(ticks[i].summary.iterations, 1) << "tick " << i;
+    EXPECT_THAT(ticks[i].summary.status, ::testing::AnyOf(Status::kOk, Status::kNotConverged))
+        << "tick " << i << ": " << ticks[i].summary.message;
+    if (i > 0) {
+      EXPECT_LT(ticks[i].summary.total_cost, ticks[i - 1].summary.total_cost) << "tick " << i;
+    }
+  }
+  EXPECT_EQ(ticks.back().summary.status, Status::kOk)
+      << kTicks << " ticks: " << ticks.back().summary.message;
   EXPECT_TRUE(full.summary.converged) << full.summary.solver_reason;
   EXPECT_GT(full.summary.iterations, 1);
-  EXPECT_LE(full.summary.total_cost, first.summary.total_cost);
-  // One iteration may leave a 4-6 cm revision a few millimetres short (the executive then runs
-  // it to convergence); the next tick meets it.
-  EXPECT_THAT(first.summary.status, ::testing::AnyOf(Status::kOk, Status::kNotConverged))
-      << first.summary.message;
-  EXPECT_EQ(second.summary.status, Status::kOk) << second.summary.message;
+  EXPECT_LE(full.summary.total_cost, ticks.front().summary.total_cost);
   EXPECT_EQ(full.summary.status, Status::kOk) << full.summary.message;
-  for (const InvocationPlan* p : {&first, &second, &full}) {
-    for (int k = 0; k <= boundary; ++k) ASSERT_EQ(p->z[k], rev.source.z[k]) << "sample " << k;
+  ticks.push_back(full);
+  for (const InvocationPlan& p : ticks) {
+    for (int k = 0; k <= boundary; ++k) ASSERT_EQ(p.z[k], rev.source.z[k]) << "sample " << k;
   }
 }
 
@@ -748,6 +767,94 @@ TEST(SolveTest, TheFingersArriveTurnedAsTheyGrasp) {
     EXPECT_LT(turned, 0.3) << "sample " << k << ": the closing axis is " << turned
                            << " rad from the grasp's";
   }
+}
+
+// Clearance is a penalty traded against the targets; L1's tape from where its can disposal ends
+// releases into the basket at the edge of reach, and at the retreat's last sample, 8 cm straight
+// up, the solve drove the chassis into the far table to reach it. Both guards are needed for the
+// rescue (no candidate feasible as first solved: one heading, one pace) to find a plan: the
+// clearance raised round by round until the chassis is out (SolveOptions::clearance_rounds), and
+// the retreat's later samples allowed to fall a little short (BuildOptions::retreat_allowance).
+TEST(SolveTest, ClearanceIsRaisedUntilTheRobotIsOutAndTheRetreatMayFallShort) {
+  const robot::Model& model = testing::BundledRobot();
+  const Task l1 = Compile("l1");
+  const InvocationPlan can =
+      Solve(model, l1.targets.invocations.at(0), l1.scene, model.HomeConfiguration());
+  ASSERT_EQ(can.summary.status, Status::kOk) << can.summary.message;
+  const grounding::InvocationTargets& targets = l1.targets.invocations.at(1);
+  SolveOptions one;  // the heading toward the object only, at the demonstration's pace, guided
+  one.yaw_offsets = {0.0};
+  one.fallback_yaw_offsets.clear();
+  one.slower_time_scales.clear();
+  SolveOptions penalty_only = one;
+  penalty_only.clearance_rounds = 0;
+  const InvocationPlan soft = Solve(model, targets, l1.scene, can.z.back(), penalty_only);
+  std::printf("clearance as a penalty only: %s\n", soft.summary.message.c_str());
+  EXPECT_EQ(soft.summary.status, Status::kInCollision) << soft.summary.message;
+  EXPECT_THAT(soft.summary.message, ::testing::HasSubstr("(retreat): chassis inside table_2"));
+  SolveOptions exact_retreat = one;
+  exact_retreat.build.retreat_allowance = 0;
+  exact_retreat.build.retreat_angle_allowance = 0;
+  const InvocationPlan exact = Solve(model, targets, l1.scene, can.z.back(), exact_retreat);
+  std::printf("raised clearance, the retreat exact: %s\n", exact.summary.message.c_str());
+  EXPECT_EQ(exact.summary.status, Status::kUnreachable) << exact.summary.message;
+  EXPECT_THAT(exact.summary.message, ::testing::HasSubstr("(retreat)"));
+  EXPECT_LE(exact.summary.max_penetration, one.penetration_tolerance);
+  const InvocationPlan p = Solve(model, targets, l1.scene, can.z.back(), one);
+  Print(p);
+  ASSERT_EQ(p.summary.status, Status::kOk) << p.summary.message;
+  EXPECT_TRUE(p.summary.guided);
+  EXPECT_GT(p.summary.clearance_rounds, 0);  // the rescue's
+  EXPECT_EQ(soft.summary.clearance_rounds, 0);
+  EXPECT_LE(p.summary.max_penetration, one.penetration_tolerance);
+  // The retreat's last TCP target: missed by more than the tolerance, within it plus the
+  // allowance; the transport's targets within the tolerance.
+  const FrameGoal* last = nullptr;
+  for (const FrameGoal& g : p.problem.problem.goals) {
+    if (g.term == Term::kTcp && g.sample == p.problem.problem.K() - 1) last = &g;
+    if (g.sample <= p.problem.last_transport) {
+      EXPECT_EQ(g.allowance, 0.0) << "sample " << g.sample;
+    }
+  }
+  ASSERT_NE(last, nullptr);
+  EXPECT_DOUBLE_EQ(last->allowance, BuildOptions{}.retreat_allowance);
+  const double miss =
+      (model.Pose(last->frame, p.z[last->sample]) * last->in_frame[0] - last->target[0]).norm();
+  std::printf("the retreat's last TCP target missed by %.4f m\n", miss);
+  EXPECT_LE(miss, one.position_tolerance + last->allowance);
+}
+
+// A goal's allowance is taken off its measured miss (and a bad one is refused by name).
+TEST(MeasureErrorsTest, AGoalsAllowanceIsTakenOffItsMiss) {
+  const robot::Model& model = testing::BundledRobot();
+  const Task task = Compile("s4");
+  const InvocationPlan p =
+      Solve(model, task.targets.invocations.front(), task.scene, model.HomeConfiguration());
+  ASSERT_EQ(p.summary.status, Status::kOk) << p.summary.message;
+  InvocationProblem ip = p.problem;
+  FrameGoal* goal = nullptr;
+  for (FrameGoal& g : ip.problem.goals) {
+    if (g.term == Term::kObject && g.sample == ip.last_transport) goal = &g;
+  }
+  ASSERT_NE(goal, nullptr);
+  Summary before;
+  MeasureErrors(ip, p.z, &before);
+  ASSERT_LT(before.max_position_error, 0.005);
+  for (Vector3d& t : goal->target) t += Vector3d(0, 0, 0.05);  // 5 cm off, the orientation kept
+  Summary off, allowed, covered;
+  MeasureErrors(ip, p.z, &off);
+  EXPECT_EQ(off.max_position_sample, ip.last_transport);
+  EXPECT_NEAR(off.max_position_error, 0.05, 0.005);
+  goal->allowance = 0.03;
+  MeasureErrors(ip, p.z, &allowed);
+  EXPECT_EQ(allowed.max_position_sample, ip.last_transport);
+  EXPECT_NEAR(allowed.max_position_error, off.max_position_error - 0.03, 1e-12);
+  goal->allowance = 0.1;
+  MeasureErrors(ip, p.z, &covered);
+  EXPECT_LE(covered.max_position_error, before.max_position_error + 1e-12);
+  goal->allowance = -0.01;
+  EXPECT_THAT([&] { ip.problem.Validate(); },
+              ::testing::ThrowsMessage<Error>(::testing::HasSubstr("bad allowance")));
 }
 
 // The plan file keeps what the robot needs: read back, it is the same timed plan; a plan for
