@@ -215,8 +215,16 @@ void AddPlan(CLI::App& app) {
       wholebody::InvocationPlan p = wholebody::Solve(model, t, scene, z);
       const wholebody::Summary& s = p.summary;
       // A slower pace than the demonstration's (SolveOptions::slower_time_scales) is reported.
-      char pace[48] = "";
-      if (s.time_scale != 1) std::snprintf(pace, sizeof pace, "at %.2gx the pace  ", s.time_scale);
+      // So is a plan that the rescue's raised clearance made (SolveOptions::clearance_rounds).
+      char pace[96] = "";
+      int used = 0;
+      if (s.time_scale != 1) {
+        used = std::snprintf(pace, sizeof pace, "at %.2gx the pace  ", s.time_scale);
+      }
+      if (s.clearance_rounds > 0) {
+        std::snprintf(pace + used, sizeof pace - static_cast<std::size_t>(used),
+                      "clearance raised %d times  ", s.clearance_rounds);
+      }
       std::printf(
           "  %-20s %-13s %3d iterations  %6.1f ms  duration %6.2f s  position %.1e m  angle "
           "%.1e rad  %s%s\n",

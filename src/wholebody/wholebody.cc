@@ -485,6 +485,12 @@ InvocationPlan Solve(const robot::Model& model, const grounding::InvocationTarge
                         " finite entries");
   SAKI_THROW_UNLESS(!options.yaw_offsets.empty(),
                     "whole-body solve: SolveOptions::yaw_offsets is empty");
+  SAKI_THROW_UNLESS(options.clearance_rounds >= 0 && std::isfinite(options.clearance_growth) &&
+                        options.clearance_growth > 1,
+                    "whole-body solve: SolveOptions::clearance_rounds " +
+                        std::to_string(options.clearance_rounds) + " must be at least 0 and " +
+                        "clearance_growth " + std::to_string(options.clearance_growth) +
+                        " above 1");
   for (const double slower : options.slower_time_scales) {
     SAKI_THROW_UNLESS(std::isfinite(slower) && slower > 0,
                       "whole-body solve: SolveOptions::slower_time_scales holds " +

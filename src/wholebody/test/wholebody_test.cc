@@ -822,6 +822,10 @@ TEST(SolveTest, ClearanceIsRaisedUntilTheRobotIsOutAndTheRetreatMayFallShort) {
       (model.Pose(last->frame, p.z[last->sample]) * last->in_frame[0] - last->target[0]).norm();
   std::printf("the retreat's last TCP target missed by %.4f m\n", miss);
   EXPECT_LE(miss, one.position_tolerance + last->allowance);
+  SolveOptions bad = one;
+  bad.clearance_growth = 0.5;
+  EXPECT_THAT([&] { Solve(model, targets, l1.scene, can.z.back(), bad); },
+              ::testing::ThrowsMessage<Error>(::testing::HasSubstr("clearance_growth 0.5")));
 }
 
 // A goal's allowance is taken off its measured miss (and a bad one is refused by name).
