@@ -275,6 +275,19 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
   const double started = robot_.now();
   double next_key = started + options_.key_period;
   const int arm = source.problem.arm;  // the model arm index the plan drives
+  Eigen::VectorXd plan_z(model_.nz()), plan_zdot(model_.nz()), plan_zddot(model_.nz());
+  bool grasp_commanded = false;  // the manipulating arm was told to close (not "before the grasp")
+  // ExecutiveOptions::base_held_back: the plan last logged, since when, the farthest behind [m].
+  std::uint64_t held_back_plan = 0;
+  double held_back_since = -1, held_back_most = 0;
+  auto held_back = [&] {
+    return held_back_since < 0
+               ? std::string()
+               : core::Format(
+                     " (the base was held back before the grasp: from %.1f s on, up to "
+                     "%.2f m behind its plan)",
+                     held_back_since, held_back_most);
+  };
   while (!(completed && settled)) {
     if (!Tick(&state)) {
       return WatchdogMessage();
@@ -295,6 +308,7 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
         const bool closing = e.value < 0.5 * model_.arms()[arm].max_opening;
         KeyMoment(state, closing ? "grasp" : "release");
         if (closing && !estimator_.attached(object)) estimator_.Attach(object);
+        grasp_commanded |= closing;
         if (!closing && estimator_.attached(object)) estimator_.Detach(object);
         settled = false;
       } else if (e.kind == Kind::kGripperSettled && e.arm == arm) {
@@ -303,7 +317,8 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
         if (!object.empty() && estimator_.attached(object) && e.value < options_.empty_grip) {
           robot_.Stop();
           return core::Format("drop: the gripper closed to %.1f mm: it holds no %s", 1e3 * e.value,
-                              object.c_str());
+                              object.c_str()) +
+                 held_back();
         }
         const double open_width = model_.arms()[arm].max_opening;
         if (!object.empty() && estimator_.attached(object) &&
@@ -334,6 +349,27 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
           completed ? "completed" : "not completed", settled ? "settled" : "moving",
           model_.config_names()[worst].c_str(),
           std::abs(source.plan.z.back()[worst] - state.z[worst]));
+    }
+    // Before the grasp: is the base where its plan has it now? (Once per plan in the log; the
+    // farthest it fell behind goes into a missed grasp's cause.)
+    if (options_.base_held_back > 0 && !object.empty() && !grasp_commanded && state.active_plan &&
+        *state.active_plan == source.plan.id) {
+      source.plan.Evaluate(state.plan_time, plan_z, plan_zdot, plan_zddot);
+      const double behind = (plan_z.head<2>() - state.z.head<2>()).norm();
+      if (behind > options_.base_held_back) {
+        if (held_back_plan != source.plan.id) {
+          held_back_plan = source.plan.id;
+          log_.Write(LogRecord("base_held_back", state.time)
+                         .Add("invocation", inv.id)
+                         .Add("plan", static_cast<double>(source.plan.id))
+                         .Add("plan_time", state.plan_time)
+                         .Add("distance", behind)
+                         .Add("planned", Vec3(plan_z.head<3>()))
+                         .Add("measured", Vec3(state.z.head<3>())));
+        }
+        if (held_back_since < 0) held_back_since = state.time;
+        held_back_most = std::max(held_back_most, behind);
+      }
     }
     // A held object follows the gripper.
     if (!object.empty() && estimator_.attached(object)) {
@@ -398,9 +434,9 @@ std::string Executive::RunInvocation(const assembly::Invocation& inv,
     wholebody::InvocationPlan replan;
     try {
       replan = wholebody::Replan(model_, source, revised.targets, estimator_.scene(), boundary,
-                                 options_.solve);
+                                 solve_options);
       if (replan.summary.status == wholebody::Status::kNotConverged) {
-        wholebody::SolveOptions full = options_.solve;
+        wholebody::SolveOptions full = solve_options;
         full.replan_iterations = 0;
         replan =
             wholebody::Replan(model_, source, revised.targets, estimator_.scene(), boundary, full);

@@ -57,6 +57,12 @@ struct ExecutiveOptions {
   /// open by something outside the fingers (a pad caught on a table's edge): it holds nothing
   /// either (S5: the fingers settled at 11.7 mm over the open 100 mm and the pour went on empty).
   double blocked_grip = 0.002;
+  /// [m] before the grasp is commanded, a base this far from where its plan has it now is held
+  /// back by something: logged once per plan (`base_held_back`: both poses, the plan time) and
+  /// named in the cause of a missed grasp after it. L1: 3 of the 6 tapes missed in 60 trials were
+  /// grasped at nothing 1-1.7 m short, the chassis wedged between the bin it had just emptied the
+  /// can into and the can's table while the plan ran on (docs/execution.md). 0: off.
+  double base_held_back = 0.15;
   wholebody::SolveOptions solve;
   /// How targets are compiled (the reference mode: prepared, direct, DITTO); the robot position
   /// is filled in per invocation.

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -310,6 +311,71 @@ TEST(ExecutiveTest, AScriptedBinShiftRetargetsTheActivatedPlanAndKeepsTheCommitt
     }
   }
   std::printf("outcome: %s\n", r.completed ? "completed" : r.failure.c_str());
+}
+
+// A robot whose base does not move under the first plan that drives it more than half a metre (a
+// chassis caught on something): its base entries are held at the plan's start, at rest; later
+// plans are followed as sent.
+class HoldsTheBase final : public Forwarding {
+ public:
+  explicit HoldsTheBase(robot::RobotBackend& inner) : Forwarding(inner) {}
+  void Send(const robot::TimedPlan& plan, double switch_time) override {
+    const bool drives = (plan.z.back().head<2>() - plan.z.front().head<2>()).norm() > 0.5;
+    if (held_ || !drives) {
+      inner_.Send(plan, switch_time);
+      return;
+    }
+    held_ = true;
+    held_plan = plan.id;
+    robot::TimedPlan stuck = plan;
+    for (std::size_t i = 0; i < stuck.z.size(); ++i) {
+      stuck.z[i].head<3>() = plan.z.front().head<3>();
+      stuck.zdot[i].head<3>().setZero();
+    }
+    inner_.Send(stuck, switch_time);
+  }
+  std::uint64_t held_plan = 0;
+
+ private:
+  bool held_ = false;
+};
+
+// Before the grasp a base that falls ExecutiveOptions::base_held_back behind its plan is held
+// back: the log says so once for the plan, with both poses, and the missed grasp that follows
+// names it in its cause.
+TEST(ExecutiveTest, ABaseHeldBackBeforeTheGraspIsLoggedAndNamedInTheMiss) {
+  sim::TaskLayout layout;
+  const auto dir = S4Folder("saki_executive_held_base", 0, &layout);
+  sim::World world = sim::LoadTaskWorld(layout, dir / "world");
+  sim::MujocoBackend backend(world);
+  HoldsTheBase robot(backend);
+  sim::SimulatedCamera camera(world, layout, 3);
+  const ExecutiveOptions options;
+  RunResult r;
+  {
+    RunLog log(dir / "run.log.jsonl");
+    Executive executive(world.robot(), robot, camera, log, options);
+    r = RunS4(executive);
+  }
+  ASSERT_GT(robot.held_plan, 0u) << "no plan drove the base";
+  int held = 0;
+  for (const nlohmann::json& j : ReadLog(dir / "run.log.jsonl")) {
+    if (j["type"] != "base_held_back") continue;
+    ++held;
+    EXPECT_EQ(j["plan"].get<double>(), static_cast<double>(robot.held_plan));
+    EXPECT_GT(j["distance"].get<double>(), options.base_held_back);
+    const auto& planned = j["planned"];
+    const auto& measured = j["measured"];
+    const double dx = planned[0].get<double>() - measured[0].get<double>();
+    const double dy = planned[1].get<double>() - measured[1].get<double>();
+    EXPECT_NEAR(std::hypot(dx, dy), j["distance"].get<double>(), 1e-9);
+  }
+  EXPECT_EQ(held, 1);
+  EXPECT_FALSE(r.completed);
+  EXPECT_NE(r.failure.find("drop: the gripper closed to"), std::string::npos) << r.failure;
+  EXPECT_NE(r.failure.find("the base was held back before the grasp"), std::string::npos)
+      << r.failure;
+  std::printf("cause: %s\n", r.failure.c_str());
 }
 
 // A replan short of its revised targets replaces the active plan only when it is nearer to them
