@@ -21,9 +21,11 @@
 #                                     little more accurately, but the skills prepared from them did
 #                                     worse downstream: S5 seeds 0 and 60, 93 of 120 against 105;
 #                                     the tape, more drops at its grasp in L1 (24 of 180 trials
-#                                     against 12); the can, four of the planner's tests
-#                                     (wholebody_test) fail on it — docs/perception.md, "From video
-#                                     to skill". KEEP_TRACKS="" recovers every FROM_VIDEO task anew.
+#                                     against 12); the can, four of the planner's tests failed on
+#                                     it (they pass since 2026-12-24's rescue in the planner, but
+#                                     with the can and tape skills of the present code L1 is 39
+#                                     of 60 against 45) — docs/perception.md, "From video to
+#                                     skill". KEEP_TRACKS="" recovers every FROM_VIDEO task anew.
 #   assets/skills/<task>.skill.json   their prepared skills (saki prepare, heuristic proposer)
 #   docs/schemas/<format>.schema.json the published JSON Schemas (saki schema)
 # About 2 minutes on 2 cores (recording and recovery).
