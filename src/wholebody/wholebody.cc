@@ -117,30 +117,23 @@ std::vector<VectorXd> SolveProblem(const InvocationProblem& ip, const SolverOpti
   return z;
 }
 
-// The penalty continuation (SolveOptions::clearance_rounds): a path `z` that meets the targets
-// (from `first_sample` on) with a robot part deeper than the penetration tolerance inside an
-// entity or its own body is solved on with the clearance and self-clearance weights multiplied by
-// clearance_growth, round after round, until it is clear or the rounds are spent. Returns the
-// rounds taken (0: nothing to do). The report's iterations and evaluations gain every round's;
-// its costs are then at the problem's own weights.
+// The penalty continuation (SolveOptions::clearance_rounds): a path `z` judged kInCollision
+// (`summary`: its errors measured from `first_sample` on and judged) is solved on with the
+// clearance and self-clearance weights multiplied by clearance_growth, round after round, until
+// it is judged otherwise or the rounds are spent. Returns the rounds taken (0: nothing to do);
+// `report` gains every round's iterations and evaluations, its costs are then at the problem's
+// own weights, and `summary` is the final path's, judged on them.
 int RaiseClearance(const InvocationProblem& ip, const SolverOptions& options,
                    const SolveOptions& solve, int first_sample, std::vector<VectorXd>* z,
-                   SolverReport* report) {
-  auto in_collision_only = [&] {
-    Summary measured;
-    MeasureErrors(ip, *z, &measured, first_sample);
-    return measured.max_penetration > solve.penetration_tolerance &&
-           measured.max_position_error <= solve.position_tolerance &&
-           measured.max_angle_error <= solve.angle_tolerance;
-  };
-  if (solve.clearance_rounds <= 0 || !in_collision_only()) return 0;
+                   SolverReport* report, Summary* summary) {
+  if (solve.clearance_rounds <= 0 || summary->status != Status::kInCollision) return 0;
   // The evaluator reads the weights of the problem it was built on at every evaluation: a copy
   // whose weights grow, with its own solver.
   InvocationProblem raised = ip;
   BandedSolver solver(raised.problem);
   VectorXd x = solver.evaluator().Pack(*z);
   int rounds = 0;
-  while (rounds < solve.clearance_rounds) {
+  while (rounds < solve.clearance_rounds && summary->status == Status::kInCollision) {
     ++rounds;
     raised.problem.weights.clearance *= solve.clearance_growth;
     raised.problem.weights.self_clearance *= solve.clearance_growth;
@@ -152,10 +145,12 @@ int RaiseClearance(const InvocationProblem& ip, const SolverOptions& options,
     report->converged = r.converged;
     report->reason = r.reason;
     solver.evaluator().Unpack(x, z);
-    if (!in_collision_only()) break;
+    MeasureErrors(ip, *z, summary, first_sample);
+    Judge(ip, *report, solve, summary);  // (its costs are the raised weights' until the end)
   }
   raised.problem.weights = ip.problem.weights;
   report->final_cost = solver.evaluator().Evaluate(x, &report->cost);
+  Judge(ip, *report, solve, summary);
   return rounds;
 }
 
@@ -594,14 +589,9 @@ InvocationPlan Solve(const robot::Model& model, const grounding::InvocationTarge
       report.cost_evaluations = candidate.summary.cost_evaluations;
       report.jacobian_evaluations = candidate.summary.jacobian_evaluations;
       report.factorizations = candidate.summary.factorizations;
-      candidate.summary.clearance_rounds =
-          RaiseClearance(candidate.problem, options.solver, options, 0, &candidate.z, &report);
+      candidate.summary.clearance_rounds = RaiseClearance(
+          candidate.problem, options.solver, options, 0, &candidate.z, &report, &candidate.summary);
       t_solve += Seconds(t0);
-      if (candidate.summary.clearance_rounds == 0) continue;  // (judged in collision: not so)
-      const auto t1 = std::chrono::steady_clock::now();
-      MeasureErrors(candidate.problem, candidate.z, &candidate.summary);
-      Judge(candidate.problem, report, options, &candidate.summary);
-      t_measure += Seconds(t1);
       ++tried;
       if (Better(candidate.summary, best.summary)) {
         best = std::move(candidate);
@@ -672,12 +662,6 @@ InvocationPlan Replan(const robot::Model& model, const InvocationPlan& source,
     solver.max_iterations = std::min(solver.max_iterations, options.replan_iterations);
   }
   out.z = SolveProblem(out.problem, solver, &report);
-  // The continuation only where the replan runs to convergence: a capped one (the executive's
-  // real-time tick) is judged as it is and run uncapped when it falls short.
-  if (options.replan_iterations == 0) {
-    out.summary.clearance_rounds =
-        RaiseClearance(out.problem, solver, options, boundary + 1, &out.z, &report);
-  }
   out.summary.solve_seconds = Seconds(t0);
   out.summary.base_yaw = source.summary.base_yaw;
   out.summary.time_scale = source.summary.time_scale;
@@ -687,7 +671,6 @@ InvocationPlan Replan(const robot::Model& model, const InvocationPlan& source,
   // — here, while the errors are measured on the solver's worker thread (the two read the solved
   // path only; the replan's two most expensive parts after the solve, about equal).
   const int pb = source.plan_index[boundary];
-  std::vector<VectorXd> rest(out.z.begin() + boundary, out.z.end());
   std::vector<GripperEvent> rest_gripper;
   for (const GripperEvent& e : out.problem.gripper) {
     if (e.sample > boundary) rest_gripper.push_back({e.sample - boundary, e.arm, e.opening});
@@ -703,10 +686,21 @@ InvocationPlan Replan(const robot::Model& model, const InvocationPlan& source,
   };
   t0 = std::chrono::steady_clock::now();
   auto retime = [&] {
+    const std::vector<VectorXd> rest(out.z.begin() + boundary, out.z.end());
     tail = TimePath(model, rest, rest_gripper, source.plan.zdot[pb], options.gripper_dwell,
                     &rest_index, &first_piece, options.acceleration_reserve);
   };
   internal::RunBoth(retime, measure);
+  // The continuation only where the replan runs to convergence (a capped one, the executive's
+  // real-time tick, is judged as it is and run uncapped when it falls short), and only for a
+  // path in collision: then solved on, judged and retimed again.
+  if (options.replan_iterations == 0 && out.summary.status == Status::kInCollision) {
+    const auto t_raise = std::chrono::steady_clock::now();
+    out.summary.clearance_rounds =
+        RaiseClearance(out.problem, solver, options, boundary + 1, &out.z, &report, &out.summary);
+    out.summary.solve_seconds += Seconds(t_raise);
+    retime();
+  }
   out.summary.start_excursion = first_piece.start_excursion;
   if (out.summary.status == Status::kOk &&
       first_piece.start_excursion > options.max_start_excursion) {

@@ -321,11 +321,10 @@ class HoldsTheBase final : public Forwarding {
   explicit HoldsTheBase(robot::RobotBackend& inner) : Forwarding(inner) {}
   void Send(const robot::TimedPlan& plan, double switch_time) override {
     const bool drives = (plan.z.back().head<2>() - plan.z.front().head<2>()).norm() > 0.5;
-    if (held_ || !drives) {
+    if (held_plan != 0 || !drives) {
       inner_.Send(plan, switch_time);
       return;
     }
-    held_ = true;
     held_plan = plan.id;
     robot::TimedPlan stuck = plan;
     for (std::size_t i = 0; i < stuck.z.size(); ++i) {
@@ -334,10 +333,7 @@ class HoldsTheBase final : public Forwarding {
     }
     inner_.Send(stuck, switch_time);
   }
-  std::uint64_t held_plan = 0;
-
- private:
-  bool held_ = false;
+  std::uint64_t held_plan = 0;  ///< the plan whose base it held (plan ids start at 1), or 0
 };
 
 // Before the grasp a base that falls ExecutiveOptions::base_held_back behind its plan is held
